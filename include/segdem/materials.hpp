@@ -1,0 +1,63 @@
+// Material and pair constants: every mixing rule of physics.md section 1 lives here, once.
+// Pure functions of the scene; no MPI, no I/O.
+#pragma once
+
+#include "segdem/scene.hpp"
+
+#include <vector>
+
+namespace segdem {
+
+// Constants of one contact type (species a with species b, or species a with a wall). Computed
+// once at set-up so the per-contact code only multiplies.
+struct PairConstants {
+  double r_eff = 0;        // R*
+  double m_eff = 0;        // m*
+  double e_eff = 0;        // E*
+  double g_eff = 0;        // G* (Mindlin)
+  double hertz_k = 0;      // (4/3) E* sqrt(R*): F_cn = hertz_k * delta^1.5
+  double damp_n = 0;       // cn * sqrt(C m* E* sqrt(R*)): F_dn = damp_n * delta^0.25 * u_n
+  double mu = 0;           // sliding friction
+  double slip_ratio = 0;   // delta_t,max / delta_n = mu E*/(4 G*)
+  double damp_t = 0;       // ct * sqrt(6 mu m*): F_dt = damp_t * sqrt(F_cn sqrt(1-x)/dtmax) u_t
+  double rolling_length = 0; // mu_r, metres
+  double i_eff = 0;        // (1/I_a + 1/I_b)^-1, or I_a for a wall
+};
+
+struct SpeciesConstants {
+  double radius = 0;
+  double mass = 0;
+  double inertia = 0;
+  double shear_modulus = 0;
+  double rayleigh_time = 0; // pi R sqrt(rho/G) / (0.1631 nu + 0.8766)
+};
+
+class MaterialTable {
+public:
+  explicit MaterialTable(const Scene& scene);
+
+  int n_species() const { return static_cast<int>(species_.size()); }
+  const SpeciesConstants& species(int a) const { return species_[a]; }
+  const PairConstants& pair(int a, int b) const { return pairs_[a * n_species() + b]; }
+  const PairConstants& wall(int a) const { return walls_[a]; }
+  // Smallest Rayleigh time over the species: the time-step scale.
+  double min_rayleigh_time() const;
+  // Undamped Hertz contact duration at normal impact speed v: 2.943 * delta_max / v.
+  static double hertz_contact_time(const PairConstants& c, double v);
+  // Undamped Hertz peak overlap at normal impact speed v: (15 m* v^2 / (16 E* sqrt R*))^(2/5).
+  static double hertz_peak_overlap(const PairConstants& c, double v);
+
+private:
+  std::vector<SpeciesConstants> species_;
+  std::vector<PairConstants> pairs_; // row-major n x n, symmetric
+  std::vector<PairConstants> walls_;
+};
+
+// Rayleigh time of one species (LIGGGHTS fix check/timestep/gran form).
+double rayleigh_time(const SpeciesSpec& s);
+// Normal damping coefficient cn that gives restitution e without the clamp (physics.md 1.3),
+// and its inverse, for a damping root C (8 or 6).
+double restitution_unclamped(double cn, int damping_root);
+double cn_for_restitution_unclamped(double e, int damping_root);
+
+} // namespace segdem

@@ -1,0 +1,59 @@
+// Thin wrapper over an MPI communicator: the only way engine code talks to other ranks.
+// With io/, this is the only room where raw MPI calls appear.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace segdem {
+
+class Comm {
+public:
+  explicit Comm(MPI_Comm comm = MPI_COMM_WORLD);
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool is_root() const { return rank_ == 0; }
+  MPI_Comm raw() const { return comm_; }
+
+  double max(double x) const;
+  double min(double x) const;
+  double sum(double x) const; // order of a sum over ranks is fixed by MPI; used only for reports
+  std::int64_t sum(std::int64_t x) const;
+  std::int64_t max(std::int64_t x) const;
+  bool any(bool x) const;
+  std::int64_t exclusive_scan(std::int64_t x) const; // 0 on rank 0
+  void barrier() const;
+  template <class T>
+  std::vector<T> all_gather(const T& x) const;
+  template <class T>
+  std::vector<T> all_gather_v(const std::vector<T>& local) const; // concatenated in rank order
+  void broadcast_bytes(std::vector<char>& buf, int root) const;
+
+private:
+  MPI_Comm comm_;
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+template <class T>
+std::vector<T> Comm::all_gather(const T& x) const {
+  std::vector<T> out(static_cast<std::size_t>(size_));
+  MPI_Allgather(&x, sizeof(T), MPI_BYTE, out.data(), sizeof(T), MPI_BYTE, comm_);
+  return out;
+}
+
+template <class T>
+std::vector<T> Comm::all_gather_v(const std::vector<T>& local) const {
+  const int bytes = static_cast<int>(local.size() * sizeof(T));
+  std::vector<int> counts = all_gather(bytes);
+  std::vector<int> displs(counts.size(), 0);
+  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<T> out(static_cast<std::size_t>((displs.back() + counts.back()) / sizeof(T)));
+  MPI_Allgatherv(local.data(), bytes, MPI_BYTE, out.data(), counts.data(), displs.data(), MPI_BYTE,
+                 comm_);
+  return out;
+}
+
+} // namespace segdem

@@ -1,0 +1,163 @@
+// The validated scene: plain structs in SI units, produced by the deck reader (io/deck.hpp) and
+// consumed by the engine. Nothing here parses, talks MPI or touches HDF5. Every value in a Scene
+// has been checked, so engine code may rely on it without re-validating.
+#pragma once
+
+#include "segdem/types.hpp"
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace segdem {
+
+struct SpeciesSpec {
+  std::string name;
+  double diameter = 0;        // m
+  double density = 0;         // kg/m^3
+  double youngs_modulus = 0;  // Pa
+  double poisson_ratio = 0;   // -
+  double feed_fraction = 0;   // volume fraction of this species in the feed (sums to 1)
+};
+
+// Effects on demand: each contact-law part is named in the deck and chosen once at set-up.
+enum class NormalModel { Hertz, HertzDamped };
+enum class TangentialModel { Off, Mindlin };
+enum class RollingModel { Off, ConstantTorque };
+// Which length 0.025 d means for a mixed pair (physics.md 1.5). Walls always use the particle's d.
+enum class RollingPairRule { ReducedDiameter, MeanDiameter };
+enum class WallMaterial { SameAsParticles, Rigid };
+// Normal force used in the Coulomb cap and the rolling torque (physics.md 1.4, 8.2).
+enum class FrictionNormal { Elastic, Clamped };
+
+struct ContactSpec {
+  NormalModel normal = NormalModel::HertzDamped;
+  double cn = 0.3;          // fraction of critical damping (Table 1 form)
+  int damping_root = 8;     // the 8 (or 6) under the square root of Table 1
+  bool clamp_normal = true; // total normal force >= 0
+  TangentialModel tangential = TangentialModel::Mindlin;
+  double ct = 0.3;
+  double mu_pp = 0.6; // sliding friction particle-particle
+  double mu_pw = 0.6; // sliding friction particle-wall
+  bool rescale_history = false; // keep |delta_t| when projecting onto the new tangent plane
+  FrictionNormal friction_normal = FrictionNormal::Elastic;
+  RollingModel rolling = RollingModel::ConstantTorque;
+  double rolling_coefficient_pp = 0.025; // mu_r / d for particle pairs
+  double rolling_coefficient_pw = 0.025; // mu_r / d for particle-wall
+  RollingPairRule rolling_pair_rule = RollingPairRule::ReducedDiameter;
+  WallMaterial wall_material = WallMaterial::SameAsParticles;
+};
+
+// Plane through `point` with unit `normal` pointing to the particle side. Optional annulus bounds
+// (distance of the contact point from `point` in the plane) make it a disc or a ring.
+struct PlaneWall {
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::UnitZ();
+  double inner_radius = 0;
+  double outer_radius = std::numeric_limits<double>::infinity();
+};
+
+// Cone frustum around `axis` (unit, pointing up, from the narrow end at `bottom_center`);
+// particles live inside. bottom_radius < top_radius is a hopper (apex down).
+struct ConeWall {
+  Vec3 bottom_center = Vec3::Zero();
+  Vec3 axis = Vec3::UnitZ();
+  double bottom_radius = 0;
+  double top_radius = 0;
+  double height = 0;
+};
+
+// Cylinder around `axis` from `bottom_center`; particles live inside.
+struct CylinderWall {
+  Vec3 bottom_center = Vec3::Zero();
+  Vec3 axis = Vec3::UnitZ();
+  double radius = 0;
+  double height = 0;
+};
+
+using WallShape = std::variant<PlaneWall, ConeWall, CylinderWall>;
+
+struct WallSpec {
+  std::string name;
+  WallShape shape;
+};
+
+enum class InletShape { Circle, Slot };
+
+// Central charging: particles appear in a prism above the inlet at a mass rate.
+struct FeedSpec {
+  bool enabled = false;
+  InletShape shape = InletShape::Circle;
+  Vec3 center = Vec3::Zero(); // centre of the bottom face of the insertion region
+  double diameter = 0;        // circle
+  double length = 0;          // slot extent along x
+  double width = 0;           // slot extent along y
+  double region_height = 0;   // vertical extent of the insertion region
+  double mass_rate = 0;       // kg/s
+  Vec3 velocity = Vec3::Zero();
+  double start_time = 0;
+  double interval = 0;                  // s between insertion events
+  std::int64_t target_count = 0;        // stop after this many particles (0: no count limit)
+  double target_mass = 0;               // stop after this mass (0: no mass limit)
+  int max_attempts = 0;                 // placement attempts per particle per event
+};
+
+// One-shot loose random packing of the feed mixture inside the walls, for beds and benchmarks.
+struct PackSpec {
+  bool enabled = false;
+  std::int64_t count = 0;
+  Vec3 lo = Vec3::Zero(); // region box; candidates must also clear every wall
+  Vec3 hi = Vec3::Zero();
+  int max_attempts = 0;   // per particle
+  Vec3 velocity = Vec3::Zero();
+};
+
+// An explicitly placed particle (validation scenes, tests).
+struct ParticleSpec {
+  int species = 0;
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 omega = Vec3::Zero();
+};
+
+struct TimeSpec {
+  double dt = 0;                 // resolved time step, s
+  bool dt_auto = false;          // dt was derived as rayleigh_fraction * t_R(min)
+  double rayleigh_fraction = 0;  // used when dt_auto
+  double duration = 0;           // s
+  bool allow_large_dt = false;   // opt-in to dt above the stability limit
+};
+
+struct NeighborSpec {
+  double skin = 0;      // m
+  double cell_size = 0; // m; 0: the smallest allowed (largest diameter + skin)
+};
+
+struct OutputSpec {
+  double progress_interval = 0; // wall-clock seconds between progress lines
+  bool final_state = true;
+  double snapshot_interval = 0; // sim seconds; 0: no snapshots
+};
+
+struct Scene {
+  std::string name;
+  std::uint64_t seed = 0;
+  Vec3 domain_lo = Vec3::Zero();
+  Vec3 domain_hi = Vec3::Zero();
+  Vec3 gravity = Vec3::Zero();
+  std::vector<SpeciesSpec> species;
+  ContactSpec contact;
+  std::vector<WallSpec> walls;
+  FeedSpec feed;
+  PackSpec pack;
+  std::vector<ParticleSpec> particles;
+  TimeSpec time;
+  NeighborSpec neighbor;
+  OutputSpec output;
+  std::string source_path;   // the deck file
+  std::string resolved_toml; // the deck with every default filled in, for logs and snapshots
+};
+
+} // namespace segdem

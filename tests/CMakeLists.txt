@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Environment every MPI launch needs here: CI runs as root, and 3-4 rank runs oversubscribe the
+# 2-core machine (Open MPI 4 and 5 spell it differently; setting both keeps both working).
+set(SEGDEM_MPI_TEST_ENV
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;PRTE_MCA_rmaps_default_mapping_policy=:oversubscribe;HDF5_USE_FILE_LOCKING=FALSE")
+
+# A plain GoogleTest executable, one ctest case per TEST.
+function(segdem_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE segdem_lib GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS "unit" TIMEOUT 300
+                       ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# Runs an executable under mpiexec with nprocs ranks. Extra arguments go to the executable.
+function(segdem_mpi_test name nprocs target)
+  add_test(NAME ${name}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${nprocs} ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:${target}> ${MPIEXEC_POSTFLAGS} ${ARGN})
+  set(labels "mpi;np${nprocs}")
+  if(nprocs GREATER 2)
+    list(APPEND labels "oversubscribed")
+  endif()
+  set_tests_properties(${name} PROPERTIES PROCESSORS ${nprocs} TIMEOUT 600 LABELS "${labels}"
+                                          ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(mpi)
+add_subdirectory(decks)
+add_subdirectory(io)

@@ -1,0 +1,1 @@
+# Tests in tests/decks are registered here.

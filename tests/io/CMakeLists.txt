@@ -1,0 +1,1 @@
+# Tests in tests/io are registered here.

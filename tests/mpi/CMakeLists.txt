@@ -1,0 +1,1 @@
+# Tests in tests/mpi are registered here.

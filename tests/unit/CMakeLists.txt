@@ -1,0 +1,1 @@
+# Tests in tests/unit are registered here.

@@ -1,0 +1,1 @@
+# Post-processing tools (segdem-merge).
