@@ -26,7 +26,9 @@ double cn_for_restitution_unclamped(double e, int damping_root) {
 
 namespace {
 
-double shear_modulus(const SpeciesSpec& s) { return s.youngs_modulus / (2.0 * (1.0 + s.poisson_ratio)); }
+double shear_modulus(const SpeciesSpec& s) {
+  return s.youngs_modulus / (2.0 * (1.0 + s.poisson_ratio));
+}
 
 // Contact of species a and b, both deformable (physics.md 1.1).
 PairConstants make_pair(const Scene& sc, const SpeciesSpec& a, const SpeciesSpec& b,
@@ -37,7 +39,8 @@ PairConstants make_pair(const Scene& sc, const SpeciesSpec& a, const SpeciesSpec
   p.m_eff = ca.mass * cb.mass / (ca.mass + cb.mass);
   p.e_eff = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
                    (1 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
-  p.g_eff = 1.0 / ((2 - a.poisson_ratio) / shear_modulus(a) + (2 - b.poisson_ratio) / shear_modulus(b));
+  p.g_eff =
+      1.0 / ((2 - a.poisson_ratio) / shear_modulus(a) + (2 - b.poisson_ratio) / shear_modulus(b));
   p.mu = law.mu_pp;
   const double d_mixed = law.rolling_pair_rule == RollingPairRule::ReducedDiameter
                              ? 4.0 * p.r_eff
@@ -90,7 +93,8 @@ MaterialTable::MaterialTable(const Scene& scene) {
   pairs_.resize(static_cast<std::size_t>(n * n));
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
-      PairConstants p = make_pair(scene, scene.species[a], scene.species[b], species_[a], species_[b]);
+      PairConstants p =
+          make_pair(scene, scene.species[a], scene.species[b], species_[a], species_[b]);
       finish(scene.contact, p);
       pairs_[a * n + b] = p;
     }

@@ -14,6 +14,18 @@ function(segdem_unit_test name)
                        ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# A GoogleTest executable that builds Simulations (MPI initialised by the shared main), run as a
+# single process (MPI singleton): one ctest case per TEST.
+add_library(segdem_mpi_gtest_main STATIC common/mpi_gtest_main.cpp)
+target_link_libraries(segdem_mpi_gtest_main PUBLIC segdem_lib GTest::gtest)
+function(segdem_sim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE segdem_mpi_gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+  gtest_discover_tests(${name} PROPERTIES LABELS "unit" TIMEOUT 600
+                       ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
 # Runs an executable under mpiexec with nprocs ranks. Extra arguments go to the executable.
 function(segdem_mpi_test name nprocs target)
   add_test(NAME ${name}

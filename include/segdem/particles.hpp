@@ -20,8 +20,8 @@ struct Particles {
   std::vector<Vec3> omega;     // angular velocity
   std::vector<Vec3> f;         // force (owned only; ghosts carry stale values)
   std::vector<Vec3> torque;
-  std::vector<Vec3> x_rebuild;        // position at the last neighbour rebuild (owned)
-  std::vector<int> contacts;          // contacts in the last force pass (pairs + walls)
+  std::vector<Vec3> x_rebuild; // position at the last neighbour rebuild (owned)
+  std::vector<int> contacts;   // contacts in the last force pass (pairs + walls)
   std::size_t n_owned = 0;
 
   std::size_t size() const { return id.size(); }

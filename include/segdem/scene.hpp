@@ -15,11 +15,11 @@ namespace segdem {
 
 struct SpeciesSpec {
   std::string name;
-  double diameter = 0;        // m
-  double density = 0;         // kg/m^3
-  double youngs_modulus = 0;  // Pa
-  double poisson_ratio = 0;   // -
-  double feed_fraction = 0;   // volume fraction of this species in the feed (sums to 1)
+  double diameter = 0;       // m
+  double density = 0;        // kg/m^3
+  double youngs_modulus = 0; // Pa
+  double poisson_ratio = 0;  // -
+  double feed_fraction = 0;  // volume fraction of this species in the feed (sums to 1)
 };
 
 // Effects on demand: each contact-law part is named in the deck and chosen once at set-up.
@@ -39,8 +39,8 @@ struct ContactSpec {
   bool clamp_normal = true; // total normal force >= 0
   TangentialModel tangential = TangentialModel::Mindlin;
   double ct = 0.3;
-  double mu_pp = 0.6; // sliding friction particle-particle
-  double mu_pw = 0.6; // sliding friction particle-wall
+  double mu_pp = 0.6;           // sliding friction particle-particle
+  double mu_pw = 0.6;           // sliding friction particle-wall
   bool rescale_history = false; // keep |delta_t| when projecting onto the new tangent plane
   FrictionNormal friction_normal = FrictionNormal::Elastic;
   RollingModel rolling = RollingModel::ConstantTorque;
@@ -98,10 +98,10 @@ struct FeedSpec {
   double mass_rate = 0;       // kg/s
   Vec3 velocity = Vec3::Zero();
   double start_time = 0;
-  double interval = 0;                  // s between insertion events
-  std::int64_t target_count = 0;        // stop after this many particles (0: no count limit)
-  double target_mass = 0;               // stop after this mass (0: no mass limit)
-  int max_attempts = 0;                 // placement attempts per particle per event
+  double interval = 0;           // s between insertion events
+  std::int64_t target_count = 0; // stop after this many particles (0: no count limit)
+  double target_mass = 0;        // stop after this mass (0: no mass limit)
+  int max_attempts = 0;          // placement attempts per particle per event
 };
 
 // One-shot loose random packing of the feed mixture inside the walls, for beds and benchmarks.
@@ -110,7 +110,7 @@ struct PackSpec {
   std::int64_t count = 0;
   Vec3 lo = Vec3::Zero(); // region box; candidates must also clear every wall
   Vec3 hi = Vec3::Zero();
-  int max_attempts = 0;   // per particle
+  int max_attempts = 0; // per particle
   Vec3 velocity = Vec3::Zero();
 };
 
@@ -123,11 +123,11 @@ struct ParticleSpec {
 };
 
 struct TimeSpec {
-  double dt = 0;                 // resolved time step, s
-  bool dt_auto = false;          // dt was derived as rayleigh_fraction * t_R(min)
-  double rayleigh_fraction = 0;  // used when dt_auto
-  double duration = 0;           // s
-  bool allow_large_dt = false;   // opt-in to dt above the stability limit
+  double dt = 0;                // resolved time step, s
+  bool dt_auto = false;         // dt was derived as rayleigh_fraction * t_R(min)
+  double rayleigh_fraction = 0; // used when dt_auto
+  double duration = 0;          // s
+  bool allow_large_dt = false;  // opt-in to dt above the stability limit
 };
 
 struct NeighborSpec {
@@ -158,6 +158,7 @@ struct Scene {
   OutputSpec output;
   std::string source_path;   // the deck file
   std::string resolved_toml; // the deck with every default filled in, for logs and snapshots
+  std::vector<std::string> warnings; // accepted but questionable choices, printed at start-up
 };
 
 } // namespace segdem

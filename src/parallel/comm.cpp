@@ -49,7 +49,9 @@ std::int64_t Comm::exclusive_scan(std::int64_t x) const {
   return rank_ == 0 ? 0 : r; // MPI leaves rank 0's result undefined
 }
 
-void Comm::barrier() const { MPI_Barrier(comm_); }
+void Comm::barrier() const {
+  MPI_Barrier(comm_);
+}
 
 void Comm::broadcast_bytes(std::vector<char>& buf, int root) const {
   long long n = static_cast<long long>(buf.size());

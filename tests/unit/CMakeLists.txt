@@ -1,1 +1,2 @@
-# Tests in tests/unit are registered here.
+# Unit and analytic physics tests (single process).
+segdem_sim_test(test_smoke_impact test_smoke_impact.cpp)

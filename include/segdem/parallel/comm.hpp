@@ -2,9 +2,8 @@
 // With io/, this is the only room where raw MPI calls appear.
 #pragma once
 
-#include <mpi.h>
-
 #include <cstdint>
+#include <mpi.h>
 #include <vector>
 
 namespace segdem {

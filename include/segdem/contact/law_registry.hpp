@@ -1,0 +1,34 @@
+// The one list of supported contact-law combinations. The scene's choice becomes one
+// alternative of AnyContactLaw at set-up; the force pass visits the variant once per pass,
+// never per contact. An unsupported combination is an error, never a slow fallback.
+#pragma once
+
+#include "segdem/contact/contact_law.hpp"
+#include "segdem/scene.hpp"
+
+#include <string>
+#include <variant>
+
+namespace segdem {
+
+using LawHertzElastic = ContactLaw<NormalHertzPolicy, TangentialOffPolicy, RollingOffPolicy>;
+using LawHertzDamped = ContactLaw<NormalHertzDampedPolicy, TangentialOffPolicy, RollingOffPolicy>;
+using LawHertzMindlin = ContactLaw<NormalHertzPolicy, TangentialMindlinPolicy, RollingOffPolicy>;
+using LawHertzMindlinRolling =
+    ContactLaw<NormalHertzPolicy, TangentialMindlinPolicy, RollingConstantTorquePolicy>;
+using LawDampedMindlin =
+    ContactLaw<NormalHertzDampedPolicy, TangentialMindlinPolicy, RollingOffPolicy>;
+using LawDampedMindlinRolling = // the paper's Table 1
+    ContactLaw<NormalHertzDampedPolicy, TangentialMindlinPolicy, RollingConstantTorquePolicy>;
+
+using AnyContactLaw =
+    std::variant<LawHertzElastic, LawHertzDamped, LawHertzMindlin, LawHertzMindlinRolling,
+                 LawDampedMindlin, LawDampedMindlinRolling>;
+
+// Throws std::invalid_argument naming the combination when it is not in the list.
+AnyContactLaw make_contact_law(const ContactSpec& spec);
+// "hertz_damped + mindlin + constant_torque", for logs.
+std::string describe(const ContactSpec& spec);
+int history_size(const AnyContactLaw& law);
+
+} // namespace segdem

@@ -1,0 +1,86 @@
+// The simulation: owns the state of one rank and advances it. One step reads like the
+// algorithm (see step()). Talks to other ranks only through Comm, Halo and migrate().
+#pragma once
+
+#include "segdem/contact/law_registry.hpp"
+#include "segdem/contact_lists.hpp"
+#include "segdem/insertion.hpp"
+#include "segdem/materials.hpp"
+#include "segdem/parallel/comm.hpp"
+#include "segdem/parallel/decomposition.hpp"
+#include "segdem/parallel/halo.hpp"
+#include "segdem/particles.hpp"
+#include "segdem/scene.hpp"
+#include "segdem/timers.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace segdem {
+
+// Global figures of the current state (collective to compute; used for reports only, never fed
+// back into the dynamics).
+struct GlobalStats {
+  std::int64_t particles = 0;
+  std::vector<double> kinetic_energy; // per species, translational + rotational, J
+  std::int64_t pair_contacts = 0;
+  std::int64_t wall_contacts = 0;
+  double max_overlap_ratio = 0;
+  double max_speed = 0;
+  std::int64_t local_max = 0, local_min = 0; // owned particles per rank, max and min
+};
+
+class Simulation {
+public:
+  Simulation(const Scene& scene, const Comm& comm);
+
+  void step();
+  void run_steps(std::int64_t n);
+  std::int64_t steps_total() const; // duration / dt
+  std::int64_t step_index() const { return step_; }
+  double time() const { return static_cast<double>(step_) * scene_.time.dt; }
+
+  GlobalStats stats() const; // collective
+  const Particles& particles() const { return p_; }
+  const Scene& scene() const { return scene_; }
+  const MaterialTable& materials() const { return materials_; }
+  const Decomposition& decomposition() const { return dec_; }
+  const Halo& halo() const { return halo_; }
+  const Feed& feed() const { return feed_; }
+  const PhaseTimers& timers() const { return timers_; }
+  PhaseTimers& timers() { return timers_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  std::int64_t particles_expected() const { return expected_; }
+  std::size_t memory_bytes() const; // this rank's particle and contact storage
+
+private:
+  void insert(const std::vector<NewParticle>& fresh);
+  void feed_event();
+  void kick_drift();
+  void kick();
+  bool rebuild_due() const; // collective
+  void rebuild();
+  void compute_forces();
+
+  Scene scene_;
+  Comm comm_;
+  MaterialTable materials_;
+  AnyContactLaw law_;
+  Decomposition dec_;
+  Halo halo_;
+  Particles p_;
+  PairList pairs_;
+  WallList walls_;
+  GatherList gather_;
+  Feed feed_;
+  ParticleId next_id_ = 0;
+  std::int64_t expected_ = 0; // particles that should exist globally
+  std::int64_t step_ = 0;
+  std::int64_t rebuilds_ = 0;
+  bool rebuild_pending_ = true;
+  double max_overlap_ratio_ = 0;
+  std::int64_t pair_contacts_ = 0, wall_contacts_ = 0;
+  PhaseTimers timers_;
+};
+
+} // namespace segdem

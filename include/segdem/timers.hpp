@@ -1,0 +1,42 @@
+// Per-phase wall-clock timers for the end-of-run table and the progress line.
+#pragma once
+
+#include <array>
+#include <chrono>
+
+namespace segdem {
+
+enum class Phase { Feed, Integrate, Neighbor, Halo, PairForces, WallForces, Gather, Output, Count };
+
+inline const char* phase_name(Phase p) {
+  constexpr const char* names[] = {"feed",        "integrate",   "neighbour", "halo",
+                                   "pair forces", "wall forces", "gather",    "output"};
+  return names[static_cast<int>(p)];
+}
+
+class PhaseTimers {
+public:
+  double seconds(Phase p) const { return total_[static_cast<int>(p)]; }
+  void add(Phase p, double s) { total_[static_cast<int>(p)] += s; }
+
+private:
+  std::array<double, static_cast<int>(Phase::Count)> total_{};
+};
+
+// Adds the lifetime of the scope to one phase.
+class ScopedPhase {
+public:
+  ScopedPhase(PhaseTimers& t, Phase p) : t_(t), p_(p), start_(std::chrono::steady_clock::now()) {}
+  ~ScopedPhase() {
+    t_.add(p_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  }
+  ScopedPhase(const ScopedPhase&) = delete;
+  ScopedPhase& operator=(const ScopedPhase&) = delete;
+
+private:
+  PhaseTimers& t_;
+  Phase p_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+} // namespace segdem

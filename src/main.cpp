@@ -1,0 +1,43 @@
+// segdem: DEM of size segregation while filling a hopper. `segdem check DECK` validates a deck
+// and prints its derived numbers; `mpirun -n N segdem run DECK --out DIR` runs it.
+#include "segdem/app/commands.hpp"
+#include "segdem/version.hpp"
+
+#include <CLI/CLI.hpp>
+#include <mpi.h>
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  CLI::App app{"segdem: DEM of size segregation while filling a hopper"};
+  app.set_version_flag("--version",
+                       std::string(segdem::kVersion) + " (git " + segdem::kGitSha + ")");
+  app.require_subcommand(1);
+
+  std::string check_deck;
+  std::vector<std::string> check_sets;
+  auto* check = app.add_subcommand("check", "validate a deck and print its derived numbers");
+  check->add_option("deck", check_deck, "deck file (TOML)")->required();
+  check->add_option("--set", check_sets, "override a deck key: section.key=value (repeatable)");
+
+  segdem::RunOptions run_opt;
+  auto* run = app.add_subcommand("run", "run a deck (under mpirun for several ranks)");
+  run->add_option("deck", run_opt.deck, "deck file (TOML)")->required();
+  run->add_option("--out", run_opt.out_dir, "output directory (must not exist)")->required();
+  run->add_option("--set", run_opt.overrides,
+                  "override a deck key: section.key=value (repeatable)");
+  run->add_flag("--overwrite", run_opt.overwrite, "write into an existing output directory");
+
+  int code = 0;
+  try {
+    app.parse(argc, argv);
+    if (*check) code = segdem::check_command(check_deck, check_sets);
+    if (*run) code = segdem::run_command(run_opt);
+  } catch (const CLI::ParseError& e) {
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    code = rank == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+    if (code != 0) code = 2;
+  }
+  MPI_Finalize();
+  return code;
+}

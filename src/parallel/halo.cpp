@@ -1,0 +1,151 @@
+#include "segdem/parallel/halo.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace segdem {
+
+namespace {
+
+struct GhostRecord {
+  ParticleId id;
+  std::int32_t species;
+  std::int32_t contacts;
+  double radius, mass, inertia;
+  double x[3], v[3], w[3];
+};
+
+constexpr int kTagCount = 101, kTagGhost = 102, kTagRefresh = 103;
+
+// Sends one buffer to and receives one buffer from each neighbour (sizes known on both sides).
+template <class T>
+void exchange(const Comm& comm, const std::vector<int>& ranks,
+              const std::vector<std::vector<T>>& out, std::vector<std::vector<T>>& in, int tag) {
+  std::vector<MPI_Request> req;
+  req.reserve(2 * ranks.size());
+  for (std::size_t r = 0; r < ranks.size(); ++r) {
+    req.emplace_back();
+    MPI_Irecv(in[r].data(), static_cast<int>(in[r].size() * sizeof(T)), MPI_BYTE, ranks[r], tag,
+              comm.raw(), &req.back());
+  }
+  for (std::size_t r = 0; r < ranks.size(); ++r) {
+    req.emplace_back();
+    MPI_Isend(out[r].data(), static_cast<int>(out[r].size() * sizeof(T)), MPI_BYTE, ranks[r], tag,
+              comm.raw(), &req.back());
+  }
+  MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+}
+
+int refresh_width(const GhostFields& f) {
+  return 3 + (f.velocity ? 3 : 0) + (f.omega ? 3 : 0) + (f.contacts ? 1 : 0);
+}
+
+} // namespace
+
+Halo::Halo(const Decomposition& decomposition, int rank, GhostFields fields)
+    : ranks_(decomposition.neighbor_ranks(rank)), fields_(fields) {}
+
+void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
+  p.drop_ghosts();
+  const CellGrid& grid = dec.grid();
+  send_.assign(ranks_.size(), {});
+  std::vector<int> targets;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    targets.clear();
+    grid.for_each_neighbor(grid.coords(p.x[i]), [&](CellIndex c) {
+      const int o = dec.owner(c);
+      if (o != comm.rank() && std::find(targets.begin(), targets.end(), o) == targets.end())
+        targets.push_back(o);
+    });
+    for (int o : targets) {
+      const auto slot = std::lower_bound(ranks_.begin(), ranks_.end(), o) - ranks_.begin();
+      send_[static_cast<std::size_t>(slot)].push_back(static_cast<std::int32_t>(i));
+    }
+  }
+  // Counts, then the records.
+  std::vector<std::vector<std::int64_t>> n_out(ranks_.size(), std::vector<std::int64_t>(1));
+  std::vector<std::vector<std::int64_t>> n_in(ranks_.size(), std::vector<std::int64_t>(1));
+  for (std::size_t r = 0; r < ranks_.size(); ++r)
+    n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
+  exchange(comm, ranks_, n_out, n_in, kTagCount);
+  std::vector<std::vector<GhostRecord>> out(ranks_.size()), in(ranks_.size());
+  recv_count_.assign(ranks_.size(), 0);
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    for (std::int32_t i : send_[r]) {
+      GhostRecord g{};
+      g.id = p.id[i];
+      g.species = p.species[i];
+      g.contacts = p.contacts[i];
+      g.radius = p.radius[i];
+      g.mass = p.mass[i];
+      g.inertia = p.inertia[i];
+      for (int d = 0; d < 3; ++d) {
+        g.x[d] = p.x[i][d];
+        g.v[d] = p.v[i][d];
+        g.w[d] = p.omega[i][d];
+      }
+      out[r].push_back(g);
+    }
+    recv_count_[r] = static_cast<std::size_t>(n_in[r][0]);
+    in[r].resize(recv_count_[r]);
+  }
+  exchange(comm, ranks_, out, in, kTagGhost);
+  for (const auto& buf : in) {
+    for (const GhostRecord& g : buf) {
+      p.push_back(g.id, g.species, g.radius, g.mass, Vec3(g.x[0], g.x[1], g.x[2]),
+                  Vec3(g.v[0], g.v[1], g.v[2]), Vec3(g.w[0], g.w[1], g.w[2]));
+      p.inertia.back() = g.inertia; // bitwise the owner's value
+      p.contacts.back() = g.contacts;
+    }
+  }
+}
+
+void Halo::refresh(const Comm& comm, Particles& p) const {
+  if (ranks_.empty()) return;
+  const int w = refresh_width(fields_);
+  std::vector<std::vector<double>> out(ranks_.size()), in(ranks_.size());
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    out[r].reserve(send_[r].size() * w);
+    for (std::int32_t i : send_[r]) {
+      for (int d = 0; d < 3; ++d) out[r].push_back(p.x[i][d]);
+      if (fields_.velocity)
+        for (int d = 0; d < 3; ++d) out[r].push_back(p.v[i][d]);
+      if (fields_.omega)
+        for (int d = 0; d < 3; ++d) out[r].push_back(p.omega[i][d]);
+      if (fields_.contacts) out[r].push_back(static_cast<double>(p.contacts[i]));
+    }
+    in[r].resize(recv_count_[r] * w);
+  }
+  exchange(comm, ranks_, out, in, kTagRefresh);
+  std::size_t g = p.n_owned;
+  for (const auto& buf : in) {
+    for (std::size_t q = 0; q < buf.size(); q += w, ++g) {
+      const double* s = &buf[q];
+      p.x[g] = Vec3(s[0], s[1], s[2]);
+      s += 3;
+      if (fields_.velocity) {
+        p.v[g] = Vec3(s[0], s[1], s[2]);
+        s += 3;
+      }
+      if (fields_.omega) {
+        p.omega[g] = Vec3(s[0], s[1], s[2]);
+        s += 3;
+      }
+      if (fields_.contacts) p.contacts[g] = static_cast<int>(s[0]);
+    }
+  }
+}
+
+std::size_t Halo::ghosts_received() const {
+  std::size_t n = 0;
+  for (std::size_t c : recv_count_) n += c;
+  return n;
+}
+
+std::size_t Halo::copies_sent() const {
+  std::size_t n = 0;
+  for (const auto& s : send_) n += s.size();
+  return n;
+}
+
+} // namespace segdem

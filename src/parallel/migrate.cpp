@@ -1,0 +1,164 @@
+#include "segdem/parallel/migrate.hpp"
+
+#include "segdem/neighbor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+namespace segdem {
+
+namespace {
+
+struct ParticleRecord {
+  ParticleId id;
+  std::int32_t species;
+  std::int32_t contacts;
+  std::int64_t n_history;
+  double radius, mass, inertia;
+  double x[3], v[3], w[3], f[3], t[3], xr[3];
+};
+
+void put(double* d, const Vec3& v) {
+  for (int k = 0; k < 3; ++k) d[k] = v[k];
+}
+Vec3 get(const double* d) {
+  return Vec3(d[0], d[1], d[2]);
+}
+
+std::string describe(const Particles& p, std::size_t i, std::int64_t step) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "particle id " << p.id[i] << " at step " << step << ": position (" << p.x[i].x() << ", "
+    << p.x[i].y() << ", " << p.x[i].z() << ") m, velocity (" << p.v[i].x() << ", " << p.v[i].y()
+    << ", " << p.v[i].z() << ") m/s";
+  return s.str();
+}
+
+// Alltoallv of raw bytes.
+std::vector<char> all_to_all(const Comm& comm, const std::vector<std::vector<char>>& out) {
+  const int n = comm.size();
+  std::vector<int> send_counts(n), recv_counts(n), sd(n, 0), rd(n, 0);
+  for (int r = 0; r < n; ++r) send_counts[r] = static_cast<int>(out[r].size());
+  MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm.raw());
+  std::vector<char> send;
+  for (int r = 0; r < n; ++r) {
+    sd[r] = static_cast<int>(send.size());
+    send.insert(send.end(), out[r].begin(), out[r].end());
+  }
+  int total = 0;
+  for (int r = 0; r < n; ++r) {
+    rd[r] = total;
+    total += recv_counts[r];
+  }
+  std::vector<char> recv(static_cast<std::size_t>(total));
+  MPI_Alltoallv(send.data(), send_counts.data(), sd.data(), MPI_BYTE, recv.data(),
+                recv_counts.data(), rd.data(), MPI_BYTE, comm.raw());
+  return recv;
+}
+
+template <class T>
+void append_bytes(std::vector<char>& buf, const T& v) {
+  const char* c = reinterpret_cast<const char*>(&v);
+  buf.insert(buf.end(), c, c + sizeof(T));
+}
+
+} // namespace
+
+void check_particles(const Comm& comm, const CellGrid& grid, const Particles& p, std::int64_t step,
+                     double dt, double skin) {
+  std::ostringstream problems;
+  int n_bad = 0;
+  for (std::size_t i = 0; i < p.n_owned && n_bad < 10; ++i) {
+    const auto c = grid.coords(p.x[i]);
+    if (!std::isfinite(p.x[i].squaredNorm()) || !grid.inside(c)) {
+      problems << "lost " << describe(p, i, step)
+               << ": it left the domain box. Likely cause: it passed through or around the walls "
+                  "(is the vessel closed?), or it was launched faster than the walls can stop "
+                  "it at dt = "
+               << dt << " s.\n";
+      ++n_bad;
+      continue;
+    }
+    const auto c0 = grid.coords(p.x_rebuild[i]);
+    int jump = 0;
+    for (int d = 0; d < 3; ++d) jump = std::max(jump, std::abs(c[d] - c0[d]));
+    if (jump > 1) {
+      problems << "lost " << describe(p, i, step) << ": it crossed " << jump
+               << " cells since the last neighbour rebuild (moved "
+               << (p.x[i] - p.x_rebuild[i]).norm() << " m, skin " << skin
+               << " m). Likely cause: an impulse too large for dt = " << dt
+               << " s (overlapping start, too-fast feed, or dt too large).\n";
+      ++n_bad;
+    }
+  }
+  const std::string mine = problems.str();
+  if (comm.any(!mine.empty())) throw LostParticleError(mine);
+}
+
+std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
+                    std::vector<HistoryRecord>& records) {
+  const CellGrid& grid = dec.grid();
+  std::vector<std::vector<char>> out(static_cast<std::size_t>(comm.size()));
+  std::vector<HistoryRecord> kept_records;
+  std::size_t keep = 0, sent = 0;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    // records are sorted by owner id; find this particle's range
+    auto lo = std::lower_bound(records.begin(), records.end(), p.id[i],
+                               [](const HistoryRecord& r, ParticleId id) { return r.owner < id; });
+    auto hi = lo;
+    while (hi != records.end() && hi->owner == p.id[i]) ++hi;
+    const int dest = dec.owner(grid.index(grid.coords(p.x[i])));
+    if (dest == comm.rank()) {
+      kept_records.insert(kept_records.end(), lo, hi);
+      if (keep != i) p.move_slot(i, keep);
+      ++keep;
+      continue;
+    }
+    ParticleRecord r{};
+    r.id = p.id[i];
+    r.species = p.species[i];
+    r.contacts = p.contacts[i];
+    r.n_history = hi - lo;
+    r.radius = p.radius[i];
+    r.mass = p.mass[i];
+    r.inertia = p.inertia[i];
+    put(r.x, p.x[i]);
+    put(r.v, p.v[i]);
+    put(r.w, p.omega[i]);
+    put(r.f, p.f[i]);
+    put(r.t, p.torque[i]);
+    put(r.xr, p.x_rebuild[i]);
+    auto& buf = out[static_cast<std::size_t>(dest)];
+    append_bytes(buf, r);
+    for (auto it = lo; it != hi; ++it) append_bytes(buf, *it);
+    ++sent;
+  }
+  p.resize(keep);
+  p.n_owned = keep;
+  const std::vector<char> in = all_to_all(comm, out);
+  for (std::size_t off = 0; off < in.size();) {
+    ParticleRecord r;
+    std::memcpy(&r, &in[off], sizeof r);
+    off += sizeof r;
+    p.push_back(r.id, r.species, r.radius, r.mass, get(r.x), get(r.v), get(r.w));
+    p.inertia.back() = r.inertia;
+    p.contacts.back() = r.contacts;
+    p.f.back() = get(r.f);
+    p.torque.back() = get(r.t);
+    p.x_rebuild.back() = get(r.xr);
+    for (std::int64_t h = 0; h < r.n_history; ++h) {
+      HistoryRecord hr;
+      std::memcpy(&hr, &in[off], sizeof hr);
+      off += sizeof hr;
+      kept_records.push_back(hr);
+    }
+  }
+  p.n_owned = p.size();
+  sort_records(kept_records);
+  records.swap(kept_records);
+  return sent;
+}
+
+} // namespace segdem

@@ -1,0 +1,253 @@
+#include "segdem/simulation.hpp"
+
+#include "segdem/force_pass.hpp"
+#include "segdem/neighbor.hpp"
+#include "segdem/parallel/migrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace segdem {
+
+namespace {
+
+double max_diameter(const Scene& s) {
+  double d = 0;
+  for (const SpeciesSpec& sp : s.species) d = std::max(d, sp.diameter);
+  return d;
+}
+
+CellGrid make_grid(const Scene& s) {
+  const double min_cell = std::max(s.neighbor.cell_size, max_diameter(s) + s.neighbor.skin);
+  return CellGrid(s.domain_lo, s.domain_hi, min_cell);
+}
+
+// The ghost fields the law reads: positions always; velocities for damping or friction;
+// spins for friction; contact counts for the rolling cap.
+GhostFields ghost_fields(const ContactSpec& c) {
+  GhostFields f;
+  const bool friction = c.tangential != TangentialModel::Off;
+  f.velocity = c.normal == NormalModel::HertzDamped || friction;
+  f.omega = friction;
+  f.contacts = c.rolling != RollingModel::Off;
+  return f;
+}
+
+} // namespace
+
+Simulation::Simulation(const Scene& scene, const Comm& comm)
+    : scene_(scene), comm_(comm), materials_(scene), law_(make_contact_law(scene.contact)),
+      dec_(Decomposition::horizontal_slabs(make_grid(scene), comm.size())),
+      halo_(dec_, comm.rank(), ghost_fields(scene.contact)), feed_(scene, materials_) {
+  pairs_.history_stride = history_size(law_);
+  walls_.history_stride = history_size(law_);
+  std::vector<NewParticle> initial;
+  for (const ParticleSpec& ps : scene.particles) {
+    initial.push_back(NewParticle{next_id_++, ps.species, ps.position, ps.velocity});
+  }
+  if (scene.pack.enabled) {
+    std::vector<Obstacle> existing;
+    for (const NewParticle& n : initial)
+      existing.push_back(Obstacle{n.x, materials_.species(n.species).radius});
+    std::vector<NewParticle> packed = pack_particles(scene, materials_, existing, next_id_);
+    initial.insert(initial.end(), packed.begin(), packed.end());
+  }
+  insert(initial);
+  // Explicit particles may carry a spin.
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
+    const auto k = static_cast<std::size_t>(p_.id[i]);
+    if (k < scene.particles.size()) p_.omega[i] = scene.particles[k].omega;
+  }
+}
+
+std::int64_t Simulation::steps_total() const {
+  return static_cast<std::int64_t>(std::llround(scene_.time.duration / scene_.time.dt));
+}
+
+// Keeps the new particles whose cells this rank owns; every rank saw the same list.
+void Simulation::insert(const std::vector<NewParticle>& fresh) {
+  const CellGrid& grid = dec_.grid();
+  for (const NewParticle& n : fresh) {
+    const auto c = grid.coords(n.x);
+    if (!grid.inside(c)) {
+      throw std::runtime_error("inserted particle " + std::to_string(n.id) +
+                               " lies outside the domain box");
+    }
+    if (dec_.owner(grid.index(c)) != comm_.rank()) continue;
+    const SpeciesConstants& s = materials_.species(n.species);
+    p_.push_back(n.id, n.species, s.radius, s.mass, n.x, n.v, Vec3::Zero());
+    // Owned particles come first: move the new one in front of the ghosts.
+    const std::size_t last = p_.size() - 1;
+    if (last != p_.n_owned) {
+      std::vector<std::size_t> order(p_.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::rotate(order.begin() + static_cast<long>(p_.n_owned), order.end() - 1, order.end());
+      p_.permute(order);
+    }
+    ++p_.n_owned;
+  }
+  expected_ += static_cast<std::int64_t>(fresh.size());
+  rebuild_pending_ = true;
+}
+
+void Simulation::feed_event() {
+  Vec3 lo, hi;
+  feed_.region_box(lo, hi);
+  double r_max = 0;
+  for (int k = 0; k < materials_.n_species(); ++k)
+    r_max = std::max(r_max, materials_.species(k).radius);
+  lo.array() -= r_max;
+  hi.array() += r_max;
+  std::vector<Obstacle> mine;
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
+    const Vec3& x = p_.x[i];
+    if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all())
+      mine.push_back(Obstacle{x, p_.radius[i]});
+  }
+  const std::vector<Obstacle> all = comm_.all_gather_v(mine);
+  FeedEventReport report;
+  insert(feed_.run_event(time(), all, next_id_, report));
+}
+
+void Simulation::kick_drift() {
+  const double dt = scene_.time.dt, h = 0.5 * dt;
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
+    p_.v[i] += (h / p_.mass[i]) * p_.f[i];
+    p_.omega[i] += (h / p_.inertia[i]) * p_.torque[i];
+    p_.x[i] += dt * p_.v[i];
+  }
+}
+
+void Simulation::kick() {
+  const double h = 0.5 * scene_.time.dt;
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
+    p_.v[i] += (h / p_.mass[i]) * p_.f[i];
+    p_.omega[i] += (h / p_.inertia[i]) * p_.torque[i];
+  }
+}
+
+bool Simulation::rebuild_due() const {
+  double local = 0;
+  for (std::size_t i = 0; i < p_.n_owned; ++i)
+    local = std::max(local, (p_.x[i] - p_.x_rebuild[i]).squaredNorm());
+  const double half_skin = 0.5 * scene_.neighbor.skin;
+  return comm_.max(local) > half_skin * half_skin; // one global decision, order-independent
+}
+
+void Simulation::rebuild() {
+  std::vector<HistoryRecord> records = collect_history(p_, pairs_, walls_);
+  p_.drop_ghosts();
+  check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
+  migrate(comm_, dec_, p_, records);
+  const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
+  if (n != expected_) {
+    throw LostParticleError("particle count " + std::to_string(n) + " differs from the " +
+                            std::to_string(expected_) + " inserted, at step " +
+                            std::to_string(step_));
+  }
+  sort_owned_by_cell(p_, dec_.grid());
+  for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
+  halo_.rebuild(comm_, dec_, p_);
+  build_pair_list(p_, dec_.grid(), scene_.neighbor.skin, materials_.n_species(), pairs_);
+  build_wall_list(p_, scene_.walls, scene_.neighbor.skin, walls_);
+  build_gather_list(p_, pairs_, gather_);
+  restore_history(p_, records, pairs_, walls_);
+  ++rebuilds_;
+  rebuild_pending_ = false;
+}
+
+void Simulation::compute_forces() {
+  ForceStats fs;
+  const double dt = scene_.time.dt;
+  const bool rigid = scene_.contact.wall_material == WallMaterial::Rigid;
+  std::visit(
+      [&](const auto& law) {
+        {
+          ScopedPhase t(timers_, Phase::PairForces);
+          compute_pair_forces(law, materials_, p_, pairs_, dt, fs);
+        }
+        ScopedPhase t(timers_, Phase::WallForces);
+        compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, dt, fs);
+      },
+      law_);
+  {
+    ScopedPhase t(timers_, Phase::Gather);
+    gather_forces(p_, pairs_, gather_, walls_, scene_.gravity);
+  }
+  max_overlap_ratio_ = fs.max_overlap_ratio;
+  pair_contacts_ = fs.pair_contacts;
+  wall_contacts_ = fs.wall_contacts;
+}
+
+// One velocity-Verlet step. Forces are evaluated at the new positions with the half-step
+// velocities (ARCHITECTURE.md explains why).
+void Simulation::step() {
+  if (feed_.event_due(step_)) {
+    ScopedPhase t(timers_, Phase::Feed);
+    feed_event();
+  }
+  {
+    ScopedPhase t(timers_, Phase::Integrate);
+    kick_drift();
+  }
+  bool rebuilt = false;
+  {
+    ScopedPhase t(timers_, Phase::Neighbor);
+    if (rebuild_pending_ || rebuild_due()) {
+      rebuild();
+      rebuilt = true;
+    }
+  }
+  if (!rebuilt) { // a rebuild brings fresh ghosts; otherwise refresh them
+    ScopedPhase t(timers_, Phase::Halo);
+    halo_.refresh(comm_, p_);
+  }
+  compute_forces();
+  {
+    ScopedPhase t(timers_, Phase::Integrate);
+    kick();
+  }
+  ++step_;
+}
+
+void Simulation::run_steps(std::int64_t n) {
+  for (std::int64_t k = 0; k < n; ++k) step();
+}
+
+GlobalStats Simulation::stats() const {
+  GlobalStats g;
+  g.particles = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
+  g.kinetic_energy.assign(static_cast<std::size_t>(materials_.n_species()), 0.0);
+  double vmax = 0;
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
+    const double ke =
+        0.5 * p_.mass[i] * p_.v[i].squaredNorm() + 0.5 * p_.inertia[i] * p_.omega[i].squaredNorm();
+    g.kinetic_energy[static_cast<std::size_t>(p_.species[i])] += ke;
+    vmax = std::max(vmax, p_.v[i].norm());
+  }
+  for (double& ke : g.kinetic_energy) ke = comm_.sum(ke);
+  g.pair_contacts = comm_.sum(pair_contacts_);
+  g.wall_contacts = comm_.sum(wall_contacts_);
+  g.max_overlap_ratio = comm_.max(max_overlap_ratio_);
+  g.max_speed = comm_.max(vmax);
+  g.local_max = comm_.max(static_cast<std::int64_t>(p_.n_owned));
+  g.local_min = -comm_.max(-static_cast<std::int64_t>(p_.n_owned));
+  return g;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t b = bytes(p_.id) + bytes(p_.species) + bytes(p_.radius) + bytes(p_.mass) +
+                  bytes(p_.inertia) + bytes(p_.x) + bytes(p_.v) + bytes(p_.omega) + bytes(p_.f) +
+                  bytes(p_.torque) + bytes(p_.x_rebuild) + bytes(p_.contacts);
+  b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type) + bytes(pairs_.history) +
+       bytes(pairs_.touching) + bytes(pairs_.force_a) + bytes(pairs_.torque_a) +
+       bytes(pairs_.torque_b);
+  b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.history) +
+       bytes(walls_.touching) + bytes(walls_.force) + bytes(walls_.torque) + bytes(walls_.offset);
+  b += bytes(gather_.offset) + bytes(gather_.pair) + bytes(gather_.is_a);
+  return b;
+}
+
+} // namespace segdem
