@@ -43,6 +43,7 @@ public:
   GlobalStats stats() const; // collective
   const Particles& particles() const { return p_; }
   const Scene& scene() const { return scene_; }
+  const Comm& comm() const { return comm_; }
   const MaterialTable& materials() const { return materials_; }
   const Decomposition& decomposition() const { return dec_; }
   const Halo& halo() const { return halo_; }

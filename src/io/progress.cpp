@@ -22,7 +22,7 @@ std::string format_eta(double s) {
 
 Progress::Progress(const Simulation& sim, std::ostream& out, double interval_s)
     : out_(out), interval_(interval_s), start_(std::chrono::steady_clock::now()), last_(start_),
-      start_step_(sim.step_index()) {}
+      start_step_(sim.step_index()), n_ranks_(sim.comm().size()) {}
 
 double Progress::elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -39,18 +39,15 @@ void Progress::maybe_print(const Simulation& sim) {
   int due = 0;
   const auto now = std::chrono::steady_clock::now();
   if (std::chrono::duration<double>(now - last_).count() >= interval_) due = 1;
-  MPI_Bcast(&due, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  MPI_Bcast(&due, 1, MPI_INT, 0, sim.comm().raw());
   if (due) print_now(sim);
 }
 
 void Progress::print_now(const Simulation& sim) {
   last_ = std::chrono::steady_clock::now();
   const GlobalStats g = sim.stats();
-  int size = 1, rank = 0;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  n_ranks_ = size;
-  if (rank != 0) return;
+  const int size = sim.comm().size();
+  if (!sim.comm().is_root()) return;
   if (lines_ % 40 == 0) {
     out_ << "    step     time_s  particles   target  KE_J(per species)      ovl_max/d  "
             "contacts  imb  steps/s  ns/pstep       ETA\n";

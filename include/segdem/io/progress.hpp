@@ -26,8 +26,6 @@ private:
   double particle_steps_ = 0; // accumulated sum of particles over steps
   int lines_ = 0;
   int n_ranks_ = 1;
-  bool root_ = false;
-  const Comm* comm_ = nullptr;
 };
 
 void print_header(const Simulation& sim, std::ostream& out);

@@ -1,0 +1,17 @@
+# Tests of the helper scripts in tools/ (no MPI, no engine needed).
+# Debian's interpreter, which has python3-numpy, python3-h5py and python3-matplotlib; the first
+# python3 on PATH may be another one without them.
+set(SEGDEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy, h5py and matplotlib")
+
+add_test(NAME tools_plot_final_state
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_final_state.py
+                 ${PROJECT_SOURCE_DIR}/tools/plot_final_state.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/plot_final_state)
+set_tests_properties(tools_plot_final_state PROPERTIES LABELS "tools" TIMEOUT 300
+                     ENVIRONMENT "MPLBACKEND=Agg")
+
+find_program(SEGDEM_BASH bash REQUIRED)
+add_test(NAME tools_setup_idempotent
+         COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_setup_idempotent.sh
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/setup_idempotent)
+set_tests_properties(tools_setup_idempotent PROPERTIES LABELS "tools" TIMEOUT 300)
