@@ -22,7 +22,14 @@ int main(int argc, char** argv) {
   segdem::RunOptions run_opt;
   auto* run = app.add_subcommand("run", "run a deck (under mpirun for several ranks)");
   run->add_option("deck", run_opt.deck, "deck file (TOML)")->required();
-  run->add_option("--out", run_opt.out_dir, "output directory (must not exist)")->required();
+  auto* out = run->add_option("--out", run_opt.out_dir, "output directory (must not exist)");
+  auto* resume = run->add_option("--resume", run_opt.resume_dir,
+                                 "continue the run in DIR from its newest checkpoint");
+  out->excludes(resume);
+  run->add_option("--allow-deck-change", run_opt.allow_deck_change,
+                  "with --resume: a deck key that may differ from the checkpoint's (repeatable)");
+  run->add_option("--walltime", run_opt.walltime,
+                  "wall-time budget (3600, 90m, 1:30:00): checkpoint and exit 0 before it ends");
   run->add_option("--set", run_opt.overrides,
                   "override a deck key: section.key=value (repeatable)");
   run->add_flag("--overwrite", run_opt.overwrite, "write into an existing output directory");
@@ -31,6 +38,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (*check) code = segdem::check_command(check_deck, check_sets);
+    if (*run && run_opt.out_dir.empty() && run_opt.resume_dir.empty())
+      throw CLI::RequiredError("run needs --out DIR (a new run) or --resume DIR");
     if (*run) code = segdem::run_command(run_opt);
   } catch (const CLI::ParseError& e) {
     int rank = 0;

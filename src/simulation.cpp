@@ -137,6 +137,8 @@ bool Simulation::rebuild_due() const {
 
 void Simulation::rebuild() {
   std::vector<HistoryRecord> records = collect_history(p_, pairs_, walls_);
+  if (!restored_records_.empty()) records.swap(restored_records_);
+  restored_records_.clear();
   p_.drop_ghosts();
   check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
   migrate(comm_, dec_, p_, records);
@@ -234,6 +236,44 @@ GlobalStats Simulation::stats() const {
   g.local_max = comm_.max(static_cast<std::int64_t>(p_.n_owned));
   g.local_min = -comm_.max(-static_cast<std::int64_t>(p_.n_owned));
   return g;
+}
+
+std::vector<HistoryRecord> Simulation::history() const {
+  if (rebuild_pending_ && !restored_records_.empty()) return restored_records_;
+  return collect_history(p_, pairs_, walls_);
+}
+
+void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t expected,
+                         const FeedState& feed, const Particles& all,
+                         const std::vector<HistoryRecord>& records) {
+  const CellGrid& grid = dec_.grid();
+  p_ = Particles();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const auto c = grid.coords(all.x[i]);
+    if (!grid.inside(c) || dec_.owner(grid.index(c)) != comm_.rank()) continue;
+    p_.push_back(all.id[i], all.species[i], all.radius[i], all.mass[i], all.x[i], all.v[i],
+                 all.omega[i]);
+    p_.inertia.back() = all.inertia[i];
+    p_.f.back() = all.f[i];
+    p_.torque.back() = all.torque[i];
+    p_.contacts.back() = all.contacts[i];
+  }
+  p_.n_owned = p_.size();
+  std::vector<ParticleId> mine(p_.id.begin(), p_.id.end());
+  std::sort(mine.begin(), mine.end());
+  restored_records_.clear();
+  for (const HistoryRecord& r : records)
+    if (std::binary_search(mine.begin(), mine.end(), r.owner)) restored_records_.push_back(r);
+  sort_records(restored_records_);
+  pairs_.clear();
+  walls_ = WallList{};
+  walls_.history_stride = pairs_.history_stride;
+  gather_ = GatherList{};
+  step_ = step;
+  next_id_ = next_id;
+  expected_ = expected;
+  feed_.state() = feed;
+  rebuild_pending_ = true;
 }
 
 std::size_t Simulation::memory_bytes() const {

@@ -1,1 +1,2 @@
-# Post-processing tools (segdem-merge).
+# Post-processing tools.
+add_subdirectory(merge) # segdem-merge, bench-io

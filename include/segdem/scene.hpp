@@ -141,6 +141,12 @@ struct OutputSpec {
   double snapshot_interval = 0; // sim seconds; 0: no snapshots
 };
 
+// When checkpoints are written besides the stop triggers (signal, STOP file, walltime, end).
+struct CheckpointSpec {
+  double interval = 0;      // sim seconds between checkpoints; 0: none on a sim-time schedule
+  double wall_interval = 0; // wall seconds between checkpoints; 0: none on a wall schedule
+};
+
 struct Scene {
   std::string name;
   std::uint64_t seed = 0;
@@ -156,6 +162,7 @@ struct Scene {
   TimeSpec time;
   NeighborSpec neighbor;
   OutputSpec output;
+  CheckpointSpec checkpoint;
   std::string source_path;   // the deck file
   std::string resolved_toml; // the deck with every default filled in, for logs and snapshots
   std::vector<std::string> warnings; // accepted but questionable choices, printed at start-up

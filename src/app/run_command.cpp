@@ -1,15 +1,17 @@
 #include "segdem/app/commands.hpp"
+#include "segdem/app/output_schedule.hpp"
+#include "segdem/app/stop_conditions.hpp"
+#include "segdem/io/checkpoint.hpp"
 #include "segdem/io/deck.hpp"
+#include "segdem/io/deck_diff.hpp"
 #include "segdem/io/progress.hpp"
-#include "segdem/io/sha256.hpp"
-#include "segdem/io/snapshot.hpp"
-#include "segdem/io/xdmf.hpp"
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/simulation.hpp"
 
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 namespace segdem {
 
@@ -17,129 +19,170 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Rank 0 decides whether the output directory may be used; every rank learns the verdict.
-bool prepare_output_dir(const Comm& comm, const std::string& dir, bool overwrite) {
-  std::vector<char> msg;
+// Deck keys that may change on --resume without being named: they do not change the physics.
+const std::vector<std::string> kResumableKeys = {"time.duration", "output", "checkpoint"};
+
+// Thrown for a problem with the user's request (exit 2, no run).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Rank 0 checks; every rank learns the verdict (an empty string means "fine").
+void agree(const Comm& comm, std::string problem) {
+  std::vector<char> msg(problem.begin(), problem.end());
+  comm.broadcast_bytes(msg, 0);
+  if (!msg.empty()) throw UsageError(std::string(msg.begin(), msg.end()));
+}
+
+void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overwrite) {
+  std::string problem;
   if (comm.is_root()) {
     std::error_code ec;
-    if (fs::exists(dir, ec) && !overwrite) {
-      const std::string m = "output directory '" + dir +
-                            "' already exists; choose another --out or pass --overwrite to "
-                            "write into it";
-      msg.assign(m.begin(), m.end());
-    } else if (!fs::create_directories(dir, ec) && ec) {
-      const std::string m = "cannot create output directory '" + dir + "': " + ec.message();
-      msg.assign(m.begin(), m.end());
+    if (fs::exists(dir, ec) && !overwrite)
+      problem = "output directory '" + dir +
+                "' already exists; choose another --out, continue it with --resume " + dir +
+                ", or pass --overwrite to write into it";
+    else if (!fs::create_directories(dir, ec) && ec)
+      problem = "cannot create output directory '" + dir + "': " + ec.message();
+  }
+  agree(comm, problem);
+}
+
+// The newest checkpoint of dir that reads completely (falls back to the other slot).
+CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir,
+                                      std::string& path) {
+  std::string notes;
+  std::string problem;
+  if (comm.is_root() && !fs::is_directory(dir))
+    problem = "--resume " + dir + ": no such run directory";
+  agree(comm, problem);
+  path = newest_checkpoint(dir, notes);
+  for (int attempt = 0; attempt < 2 && !path.empty(); ++attempt) {
+    try {
+      return read_checkpoint(path);
+    } catch (const std::exception& e) {
+      notes += "cannot read " + path + ": " + e.what() + "\n";
+      const std::string other =
+          path == checkpoint_path(dir, 0) ? checkpoint_path(dir, 1) : checkpoint_path(dir, 0);
+      path = fs::exists(other) ? other : "";
     }
   }
-  comm.broadcast_bytes(msg, 0);
-  if (!msg.empty() && comm.is_root())
-    std::cerr << "error: " << std::string(msg.begin(), msg.end()) << "\n";
-  return msg.empty();
+  throw UsageError("--resume " + dir + ": no valid checkpoint (checkpoint_a.h5 / checkpoint_b.h5)" +
+                   (notes.empty() ? std::string() : ":\n" + notes));
 }
 
-SnapshotMeta make_meta(const Simulation& sim, const Comm& comm) {
-  const Scene& s = sim.scene();
-  const GlobalStats g = sim.stats();
-  SnapshotMeta m;
-  m.step = sim.step_index();
-  m.time = sim.time();
-  m.n_ranks = comm.size();
-  m.deck_text = s.resolved_toml;
-  m.deck_sha256 = sha256_hex(s.resolved_toml);
-  for (const SpeciesSpec& sp : s.species) m.species_names.push_back(sp.name);
-  m.box_lo = s.domain_lo;
-  m.box_hi = s.domain_hi;
-  for (std::size_t k = 0; k < g.kinetic_energy.size(); ++k)
-    m.observables.emplace_back("kinetic_energy_" + s.species[k].name, g.kinetic_energy[k]);
-  m.observables.emplace_back("pair_contacts", static_cast<double>(g.pair_contacts));
-  m.observables.emplace_back("wall_contacts", static_cast<double>(g.wall_contacts));
-  m.observables.emplace_back("max_overlap_ratio", g.max_overlap_ratio);
-  const double mean = static_cast<double>(g.particles) / comm.size();
-  m.observables.emplace_back("imbalance", mean > 0 ? g.local_max / mean : 1.0);
-  return m;
+void check_resumable(const CheckpointData& c, const Scene& scene, const RunOptions& opt) {
+  std::vector<std::string> allowed = kResumableKeys;
+  allowed.insert(allowed.end(), opt.allow_deck_change.begin(), opt.allow_deck_change.end());
+  const std::vector<std::string> diff =
+      deck_differences(c.header.deck_text, scene.resolved_toml, allowed);
+  if (diff.empty()) return;
+  std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
+                    " differs from the one the checkpoint was written with:\n";
+  for (const std::string& d : diff) msg += "  " + d + "\n";
+  msg += "(time.duration, output.* and checkpoint.* may change freely; allow another key with "
+         "--allow-deck-change KEY)";
+  throw UsageError(msg);
 }
-
-class SnapshotSeries {
-public:
-  SnapshotSeries(std::string dir, double interval, double dt)
-      : dir_(std::move(dir)),
-        every_(interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0) {}
-  bool due(std::int64_t step) const { return every_ > 0 && step % every_ == 0; }
-  void write(const Simulation& sim, const Comm& comm) {
-    const std::string name = snapshot_file_name(static_cast<std::int64_t>(frames_.size()));
-    write_snapshot(comm, (fs::path(dir_) / name).string(), sim.particles(), make_meta(sim, comm));
-    frames_.push_back(XdmfFrame{name, sim.time(), sim.particles_expected()});
-    if (comm.is_root()) write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);
-  }
-
-private:
-  std::string dir_;
-  std::int64_t every_;
-  std::vector<XdmfFrame> frames_;
-};
 
 void print_feed_report(const Simulation& sim, std::ostream& out) {
   const FeedState& f = sim.feed().state();
   out << "feed: " << f.events << " events, " << f.inserted << " particles inserted ("
       << f.inserted_mass << " kg), " << f.shortfall_events
-      << " events short of what they asked for";
-  if (sim.scene().feed.target_count > 0 && f.inserted < sim.scene().feed.target_count)
+      << " events could not place all they asked for";
+  if (sim.scene().feed.enabled && sim.scene().feed.target_count > 0 &&
+      f.inserted < sim.scene().feed.target_count)
     out << "; WARNING: target of " << sim.scene().feed.target_count << " not reached";
   out << "\n";
+}
+
+int run(const RunOptions& opt, const Comm& comm) {
+  const Scene scene = read_deck(opt.deck, opt.overrides);
+  const bool resuming = !opt.resume_dir.empty();
+  const std::string dir = resuming ? opt.resume_dir : opt.out_dir;
+  const double walltime = opt.walltime.empty() ? 0.0 : parse_walltime(opt.walltime);
+  std::optional<CheckpointData> restart;
+  std::string restart_path;
+  if (resuming) {
+    restart = load_newest_checkpoint(comm, dir, restart_path);
+    check_resumable(*restart, scene, opt);
+  } else {
+    prepare_new_output_dir(comm, dir, opt.overwrite);
+  }
+  std::ostream& log = std::cout;
+  Simulation sim(scene, comm);
+  OutputSchedule output(sim, dir);
+  if (restart) {
+    const CheckpointHeader& h = restart->header;
+    sim.restore(h.step, h.next_id, h.expected, h.feed, restart->particles, restart->records);
+    output.resume_from(h, restart_path);
+    restart.reset(); // free the global copy
+  }
+  if (comm.is_root()) {
+    for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+    print_header(sim, log);
+    if (resuming) log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
+    log << "resolved deck:\n" << scene.resolved_toml << "\n";
+    if (!resuming) std::ofstream(fs::path(dir) / "deck.resolved.toml") << scene.resolved_toml;
+  }
+  StopConditions stop(dir, walltime);
+  Progress progress(sim, log, scene.output.progress_interval);
+  const std::int64_t n = sim.steps_total();
+  if (!resuming && scene.output.snapshot_interval > 0) output.snapshot(sim); // the initial state
+  StopReason reason = StopReason::None;
+  while (sim.step_index() < n) {
+    sim.step();
+    progress.maybe_print(sim);
+    {
+      ScopedPhase t(sim.timers(), Phase::Output);
+      output.after_step(sim);
+    }
+    if (sim.step_index() % 10 == 0 && (reason = stop.poll(comm)) != StopReason::None) break;
+  }
+  progress.print_now(sim);
+  const double wall = progress.elapsed();
+  {
+    ScopedPhase t(sim.timers(), Phase::Output);
+    stop.note_checkpoint_seconds(output.checkpoint(sim)); // before the final state, never after
+    if (reason == StopReason::None && scene.output.final_state)
+      write_snapshot(comm, (fs::path(dir) / "final.h5").string(), sim.particles(),
+                     snapshot_meta(sim));
+  }
+  const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
+  print_timing_table(sim, comm, wall, log);
+  if (comm.is_root()) {
+    print_feed_report(sim, log);
+    log << "performance: " << progress.ns_per_particle_step()
+        << " ns per particle-step (core time), " << sim.rebuilds() << " neighbour rebuilds, "
+        << (sim.particles_expected() > 0
+                ? static_cast<double>(memory) / static_cast<double>(sim.particles_expected())
+                : 0.0)
+        << " bytes per particle\n";
+    if (reason != StopReason::None)
+      log << "stopped at step " << sim.step_index() << " by " << describe(reason)
+          << "; checkpoint " << output.last_checkpoint() << "; continue with: segdem run "
+          << opt.deck << " --resume " << dir << "\n";
+    else
+      log << "final state: " << (fs::path(dir) / "final.h5").string() << "\n";
+  }
+  return 0;
 }
 
 } // namespace
 
 int run_command(const RunOptions& opt) {
   const Comm comm;
-  Scene scene;
   try {
-    scene = read_deck(opt.deck, opt.overrides);
+    return run(opt, comm);
   } catch (const DeckError& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
     return 2;
-  }
-  if (!prepare_output_dir(comm, opt.out_dir, opt.overwrite)) return 2;
-  std::ostream& log = std::cout;
-  try {
-    Simulation sim(scene, comm);
-    if (comm.is_root()) {
-      for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
-      print_header(sim, log);
-      log << "resolved deck:\n" << scene.resolved_toml << "\n";
-      std::ofstream(fs::path(opt.out_dir) / "deck.resolved.toml") << scene.resolved_toml;
-    }
-    SnapshotSeries snapshots(opt.out_dir, scene.output.snapshot_interval, scene.time.dt);
-    Progress progress(sim, log, scene.output.progress_interval);
-    const std::int64_t n = sim.steps_total();
-    while (sim.step_index() < n) {
-      sim.step();
-      progress.maybe_print(sim);
-      if (snapshots.due(sim.step_index())) {
-        ScopedPhase t(sim.timers(), Phase::Output);
-        snapshots.write(sim, comm);
-      }
-    }
-    progress.print_now(sim);
-    const double wall = progress.elapsed();
-    if (scene.output.final_state) {
-      ScopedPhase t(sim.timers(), Phase::Output);
-      write_snapshot(comm, (fs::path(opt.out_dir) / "final.h5").string(), sim.particles(),
-                     make_meta(sim, comm));
-    }
-    const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
-    print_timing_table(sim, comm, wall, log);
-    if (comm.is_root()) {
-      print_feed_report(sim, log);
-      log << "performance: " << progress.ns_per_particle_step()
-          << " ns per particle-step (core time), " << sim.rebuilds() << " neighbour rebuilds, "
-          << (sim.particles_expected() > 0 ? static_cast<double>(memory) / sim.particles_expected()
-                                           : 0)
-          << " bytes per particle\n"
-          << "final state: " << (fs::path(opt.out_dir) / "final.h5").string() << "\n";
-    }
-    return 0;
+  } catch (const UsageError& e) {
+    if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 2;
   } catch (const LostParticleError& e) {
     if (std::string(e.what()).size() > 0) std::cerr << "error: " << e.what();
     return 3;

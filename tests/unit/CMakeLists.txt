@@ -1,2 +1,9 @@
 # Unit and analytic physics tests (single process).
 segdem_sim_test(test_smoke_impact test_smoke_impact.cpp)
+segdem_sim_test(test_impact test_impact.cpp)
+segdem_sim_test(test_restitution test_restitution.cpp)
+segdem_sim_test(test_rolling test_rolling.cpp)
+segdem_sim_test(test_sliding test_sliding.cpp)
+segdem_sim_test(test_cone_rest test_cone_rest.cpp)
+segdem_sim_test(test_walls_geometry test_walls_geometry.cpp)
+segdem_sim_test(test_contact_law test_contact_law.cpp)

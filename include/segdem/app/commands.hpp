@@ -8,8 +8,11 @@ namespace segdem {
 
 struct RunOptions {
   std::string deck;
-  std::string out_dir;
+  std::string out_dir;    // a new run writes here
+  std::string resume_dir; // or: continue the run in this directory from its newest checkpoint
   std::vector<std::string> overrides;
+  std::vector<std::string> allow_deck_change; // deck keys that may differ on --resume
+  std::string walltime;                       // budget; checkpoint and exit 0 before it ends
   bool overwrite = false;
 };
 

@@ -1,0 +1,119 @@
+#include "segdem/app/output_schedule.hpp"
+
+#include "segdem/io/sha256.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+namespace segdem {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::int64_t steps_for(double interval, double dt) {
+  return interval > 0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0;
+}
+} // namespace
+
+SnapshotMeta snapshot_meta(const Simulation& sim) {
+  const Scene& s = sim.scene();
+  const Comm& comm = sim.comm();
+  const GlobalStats g = sim.stats();
+  SnapshotMeta m;
+  m.step = sim.step_index();
+  m.time = sim.time();
+  m.n_ranks = comm.size();
+  m.deck_text = s.resolved_toml;
+  m.deck_sha256 = sha256_hex(s.resolved_toml);
+  for (const SpeciesSpec& sp : s.species) m.species_names.push_back(sp.name);
+  m.box_lo = s.domain_lo;
+  m.box_hi = s.domain_hi;
+  for (std::size_t k = 0; k < g.kinetic_energy.size(); ++k)
+    m.observables.emplace_back("kinetic_energy_" + s.species[k].name, g.kinetic_energy[k]);
+  m.observables.emplace_back("pair_contacts", static_cast<double>(g.pair_contacts));
+  m.observables.emplace_back("wall_contacts", static_cast<double>(g.wall_contacts));
+  m.observables.emplace_back("max_overlap_ratio", g.max_overlap_ratio);
+  const double mean = static_cast<double>(g.particles) / comm.size();
+  m.observables.emplace_back("imbalance",
+                             mean > 0 ? static_cast<double>(g.local_max) / mean : 1.0);
+  return m;
+}
+
+OutputSchedule::OutputSchedule(const Simulation& sim, std::string dir)
+    : dir_(std::move(dir)),
+      snapshot_every_(steps_for(sim.scene().output.snapshot_interval, sim.scene().time.dt)),
+      checkpoint_every_(steps_for(sim.scene().checkpoint.interval, sim.scene().time.dt)),
+      checkpoint_wall_(sim.scene().checkpoint.wall_interval),
+      last_wall_checkpoint_(std::chrono::steady_clock::now()) {}
+
+void OutputSchedule::resume_from(const CheckpointHeader& header,
+                                 const std::string& checkpoint_file) {
+  frames_.clear();
+  for (std::int64_t k = 0; k < header.snapshot_count; ++k) {
+    const std::string name = snapshot_file_name(k);
+    const SnapshotData d = read_snapshot((fs::path(dir_) / name).string(), SnapshotFields::Identity);
+    frames_.push_back(XdmfFrame{name, d.meta.time, static_cast<std::int64_t>(d.size())});
+  }
+  // Write the next checkpoint into the other slot, so the one resumed from survives.
+  next_slot_ = checkpoint_file == checkpoint_path(dir_, 0) ? 1 : 0;
+  last_checkpoint_ = checkpoint_file;
+}
+
+void OutputSchedule::snapshot(const Simulation& sim) {
+  const std::string name = snapshot_file_name(static_cast<std::int64_t>(frames_.size()));
+  const std::string path = (fs::path(dir_) / name).string();
+  // A resumed run reproduces its earlier snapshots bit for bit: keep a complete one as it is.
+  bool keep = false;
+  if (sim.comm().is_root() && fs::exists(path)) {
+    try {
+      keep = read_snapshot(path, SnapshotFields::Identity).meta.step == sim.step_index();
+    } catch (const std::exception&) {
+      keep = false;
+    }
+  }
+  keep = sim.comm().any(keep);
+  if (!keep) write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim));
+  frames_.push_back(XdmfFrame{name, sim.time(), sim.particles_expected()});
+  if (sim.comm().is_root()) write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);
+}
+
+double OutputSchedule::checkpoint(const Simulation& sim) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CheckpointHeader h;
+  h.step = sim.step_index();
+  h.time = sim.time();
+  h.dt = sim.scene().time.dt;
+  h.next_id = sim.next_id();
+  h.expected = sim.particles_expected();
+  h.snapshot_count = static_cast<std::int64_t>(frames_.size());
+  h.n_ranks = sim.comm().size();
+  h.deck_text = sim.scene().resolved_toml;
+  h.deck_sha256 = sha256_hex(h.deck_text);
+  h.feed = sim.feed().state();
+  const std::string path = checkpoint_path(dir_, next_slot_);
+  write_checkpoint(sim.comm(), path, sim.particles(), sim.history(), h);
+  last_checkpoint_ = path;
+  next_slot_ = 1 - next_slot_;
+  last_wall_checkpoint_ = std::chrono::steady_clock::now();
+  return std::chrono::duration<double>(last_wall_checkpoint_ - t0).count();
+}
+
+double OutputSchedule::after_step(const Simulation& sim) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t step = sim.step_index();
+  if (snapshot_every_ > 0 && step % snapshot_every_ == 0) snapshot(sim);
+  bool due = checkpoint_every_ > 0 && step % checkpoint_every_ == 0;
+  if (!due && checkpoint_wall_ > 0 && step % 20 == 0) { // rank 0's clock decides, for all
+    int wall_due = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                 last_wall_checkpoint_)
+                               .count() >= checkpoint_wall_
+                       ? 1
+                       : 0;
+    MPI_Bcast(&wall_due, 1, MPI_INT, 0, sim.comm().raw());
+    due = wall_due != 0;
+  }
+  if (due) checkpoint(sim);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+} // namespace segdem

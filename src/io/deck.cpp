@@ -1,0 +1,272 @@
+// Reading a deck: parse the TOML, apply --set overrides, then validate section by section into a
+// Scene. The sections with geometry (walls, feed, pack, particles) are in deck_geometry.cpp.
+#include "segdem/io/deck.hpp"
+
+#include "deck_geometry.hpp"
+#include "deck_internal.hpp"
+#include "segdem/materials.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace segdem {
+
+using namespace deck;
+
+namespace {
+
+constexpr int kMaxSpecies = 8;
+constexpr double kFractionTolerance = 1e-9;
+constexpr double kStableDtFraction = 0.5; // dt above this many t_R(min) is an error
+constexpr double kUsualDtFraction = 0.2;  // ... and above this many a warning
+
+void read_run(const Table& root, Scene& s) {
+  const Table t = section(root, "run", kRunKeys);
+  const std::string stem = std::filesystem::path(root.context().file()).stem().string();
+  s.name = t.text("name", "run name, used for output files", stem);
+  if (s.name.empty()) t.fail_value("name", "expected a non-empty name");
+  s.seed = static_cast<std::uint64_t>(t.integer("seed", {0, IntBounds{}.hi, "random seed"}, 1));
+}
+
+void read_domain(const Table& root, Scene& s) {
+  require_section(root, "domain", "[domain] (the simulation box: lo = [x, y, z], hi = [x, y, z])");
+  const Table t = section(root, "domain", kDomainKeys);
+  s.domain_lo = t.vec3("lo", "lowest corner of the simulation box, m");
+  s.domain_hi = t.vec3("hi", "highest corner of the simulation box, m");
+  if (!(s.domain_lo.array() < s.domain_hi.array()).all())
+    t.fail_value("hi", "expected hi > lo in every component (domain.lo = " +
+                           vec_text(s.domain_lo) + ")");
+}
+
+void read_gravity(const Table& root, Scene& s) {
+  const Table t = section(root, "gravity", kGravityKeys);
+  s.gravity = t.vec3("g", "gravitational acceleration, m/s^2", Vec3(0, 0, -9.81));
+}
+
+SpeciesSpec read_one_species(const Table& t) {
+  SpeciesSpec sp;
+  sp.name = t.text("name", "species name, e.g. \"small\"");
+  if (sp.name.empty()) t.fail_value("name", "expected a non-empty name");
+  sp.diameter = t.real("diameter", positive("particle diameter in m"));
+  sp.density = t.real("density", positive("solid density in kg/m^3"));
+  sp.youngs_modulus = t.real("youngs_modulus", positive("Young's modulus in Pa"));
+  sp.poisson_ratio = t.real("poisson_ratio", {0, false, 0.5, true, "Poisson's ratio"});
+  sp.feed_fraction =
+      t.real("feed_fraction", closed(0, 1, "volume fraction of this species in the feed"));
+  return sp;
+}
+
+void check_fractions_sum(const std::vector<Table>& tables, const Scene& s) {
+  double sum = 0;
+  std::string terms;
+  for (const SpeciesSpec& sp : s.species) {
+    sum += sp.feed_fraction;
+    terms += (terms.empty() ? "" : " + ") + shortest(sp.feed_fraction) + " (" + sp.name + ")";
+  }
+  if (std::abs(sum - 1.0) > kFractionTolerance)
+    tables.back().fail_value("feed_fraction", "the feed fractions sum to " + shortest(sum) +
+                                                  " = " + terms +
+                                                  ": expected a sum of 1 (within 1e-9)");
+}
+
+void read_species(const Table& root, Scene& s) {
+  require_section(root, "species", "[[species]] (1 to 8 particle species)");
+  const std::vector<Table> tables = root.tables("species");
+  if (tables.empty() || tables.size() > kMaxSpecies)
+    fail(root.where("species") + ": species: expected 1 to " + std::to_string(kMaxSpecies) +
+         " [[species]] tables, got " + std::to_string(tables.size()));
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    Table t = tables[i];
+    t.expect_keys(kSpeciesKeys);
+    SpeciesSpec sp = read_one_species(t);
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.species[j].name == sp.name)
+        t.fail_value("name", "duplicate species name (species[" + std::to_string(j) +
+                                 "] at " + tables[j].where("name") +
+                                 " has it): expected unique names");
+    s.species.push_back(sp);
+  }
+  check_fractions_sum(tables, s);
+}
+
+void read_rolling(const Table& contact, ContactSpec& c) {
+  const Table t = section(contact, "rolling", kRollingKeys);
+  c.rolling = t.choice("model", kRollingModels, RollingModel::ConstantTorque);
+  const Bounds coefficient = closed(0, 0.5, "rolling friction mu_r / d");
+  c.rolling_coefficient_pp = t.real("coefficient_pp", coefficient, 0.025);
+  c.rolling_coefficient_pw = t.real("coefficient_pw", coefficient, 0.025);
+  c.rolling_pair_rule = t.choice("pair_rule", kRollingPairRules, RollingPairRule::ReducedDiameter);
+}
+
+void read_contact(const Table& root, Scene& s) {
+  const Table t = section(root, "contact", kContactKeys);
+  ContactSpec& c = s.contact;
+  c.normal = t.choice("normal", kNormalModels, NormalModel::HertzDamped);
+  c.cn = t.real("cn", closed(0, 1, "normal damping, fraction of critical"), 0.3);
+  c.damping_root = static_cast<int>(t.integer("damping_root", {6, 8, "8 or 6"}, 8));
+  if (c.damping_root != 6 && c.damping_root != 8)
+    t.fail_value("damping_root", "expected 8 or 6 (the constant under the square root of the "
+                                 "damping term, physics.md 1.2)");
+  c.clamp_normal = t.boolean("clamp_normal", true);
+  c.tangential = t.choice("tangential", kTangentialModels, TangentialModel::Mindlin);
+  c.ct = t.real("ct", closed(0, 1, "tangential damping coefficient"), 0.3);
+  const Bounds friction = closed(0, 2, "sliding friction coefficient");
+  c.mu_pp = t.real("mu_pp", friction, 0.6);
+  c.mu_pw = t.real("mu_pw", friction, 0.6);
+  c.rescale_history = t.boolean("rescale_history", false);
+  c.friction_normal = t.choice("friction_normal", kFrictionNormals, FrictionNormal::Elastic);
+  c.wall_material = t.choice("wall_material", kWallMaterials, WallMaterial::SameAsParticles);
+  read_rolling(t, c);
+}
+
+// The species with the smallest Rayleigh time, which sets the time-step scale.
+int stiffest_species(const MaterialTable& m) {
+  int best = 0;
+  for (int a = 1; a < m.n_species(); ++a)
+    if (m.species(a).rayleigh_time < m.species(best).rayleigh_time) best = a;
+  return best;
+}
+
+// dt above 0.5 t_R(min) is an error unless allowed; above 0.2 t_R(min) a warning.
+void check_dt_limit(const Table& t, Scene& s, double t_r, const std::string& species) {
+  const TimeSpec& ts = s.time;
+  const double ratio = ts.dt / t_r;
+  const std::string key = ts.dt_auto && t.has("rayleigh_fraction") ? "rayleigh_fraction" : "dt";
+  const std::string what = "dt = " + approx(ts.dt) + " s is " + approx(ratio) +
+                           " t_R(min) (t_R(min) = " + approx(t_r) + " s, species '" + species +
+                           "')";
+  const double margin = 1 + 1e-12;
+  if (ratio > kStableDtFraction * margin) {
+    if (!ts.allow_large_dt)
+      t.fail_value(key, what + ": expected dt <= 0.5 t_R(min) = " +
+                            approx(kStableDtFraction * t_r) +
+                            " s, the stability limit; set time.allow_large_dt = true to run "
+                            "anyway");
+    s.warnings.push_back(t.quoted(key) + ": " + what +
+                         " is above the stability limit 0.5 t_R(min); running anyway because "
+                         "time.allow_large_dt = true");
+  } else if (ratio > kUsualDtFraction * margin) {
+    s.warnings.push_back(t.quoted(key) + ": " + what +
+                         " is above the usual 0.2 t_R(min); contacts of the smallest particles "
+                         "get few steps (see the steps per contact in segdem check)");
+  }
+}
+
+void read_time(const Table& root, Scene& s) {
+  require_section(root, "time", "[time] (duration = simulated time in s; dt)");
+  const Table t = section(root, "time", kTimeKeys);
+  TimeSpec& ts = s.time;
+  ts.rayleigh_fraction = t.real(
+      "rayleigh_fraction",
+      {0, true, 1, false, "dt as a fraction of the smallest Rayleigh time, for dt = \"auto\""},
+      0.2);
+  ts.duration = t.real("duration", positive("simulated time in s"));
+  ts.allow_large_dt = t.boolean("allow_large_dt", false);
+  const toml::node* dt = t.find("dt");
+  ts.dt_auto = !dt || dt->is_string();
+  if (dt && dt->is_string() && dt->as_string()->get() != "auto")
+    t.fail_value("dt", "expected a time step in s (> 0) or \"auto\"");
+  const MaterialTable materials(s);
+  const int stiffest = stiffest_species(materials);
+  const double t_r = materials.species(stiffest).rayleigh_time;
+  ts.dt = ts.dt_auto ? ts.rayleigh_fraction * t_r
+                     : t.real("dt", positive("time step in s, or \"auto\""));
+  check_dt_limit(t, s, t_r, s.species[static_cast<std::size_t>(stiffest)].name);
+}
+
+void read_neighbor(const Table& root, Scene& s) {
+  const Table t = section(root, "neighbor", kNeighborKeys);
+  double d_min = s.species.front().diameter, d_max = d_min;
+  for (const SpeciesSpec& sp : s.species) {
+    d_min = std::min(d_min, sp.diameter);
+    d_max = std::max(d_max, sp.diameter);
+  }
+  NeighborSpec& n = s.neighbor;
+  n.skin = t.real("skin", positive("neighbour-list skin in m"), 0.25 * d_min);
+  n.cell_size =
+      t.real("cell_size", non_negative("cell edge in m; 0 chooses largest diameter + skin"), 0.0);
+  const double smallest = d_max + n.skin;
+  if (n.cell_size > 0 && n.cell_size < smallest * (1 - 1e-12))
+    t.fail_value("cell_size", "expected cell_size >= largest diameter + skin = " +
+                                  approx(d_max) + " + " + approx(n.skin) + " = " +
+                                  approx(smallest) + " m, or 0 to choose it automatically");
+}
+
+void read_output(const Table& root, Scene& s) {
+  const Table t = section(root, "output", kOutputKeys);
+  OutputSpec& o = s.output;
+  o.progress_interval =
+      t.real("progress_interval", positive("wall-clock seconds between progress lines"), 10.0);
+  o.final_state = t.boolean("final_state", true);
+  o.snapshot_interval =
+      t.real("snapshot_interval", non_negative("simulated s between snapshots; 0: none"), 0.0);
+}
+
+toml::table parse_toml(const std::string& text, const std::string& name) {
+  try {
+    return toml::parse(text, std::string_view(name));
+  } catch (const toml::parse_error& e) {
+    const toml::source_position& at = e.source().begin;
+    fail(name + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) +
+         ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+std::string read_text(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    fail("cannot open deck '" + path + "': " + std::strerror(EISDIR));
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("cannot open deck '" + path + "': " + std::strerror(errno ? errno : ENOENT));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail("cannot read deck '" + path + "': " + std::strerror(errno ? errno : EIO));
+  return text.str();
+}
+
+} // namespace
+
+namespace deck {
+
+Scene build_scene(const Context& ctx, const toml::table& root_table) {
+  Table root(ctx, root_table, "");
+  root.expect_keys(kRootKeys);
+  Scene s;
+  read_run(root, s);
+  read_domain(root, s);
+  read_gravity(root, s);
+  read_species(root, s);
+  read_contact(root, s);
+  read_walls(root, s);
+  read_time(root, s);
+  read_neighbor(root, s);
+  read_feed(root, s);
+  read_pack(root, s);
+  read_particles(root, s);
+  read_output(root, s);
+  return s;
+}
+
+} // namespace deck
+
+Scene parse_deck(const std::string& text, const std::string& name,
+                 const std::vector<std::string>& overrides) {
+  Context ctx(name, text);
+  toml::table root = parse_toml(text, name);
+  apply_overrides(ctx, root, overrides);
+  Scene scene = build_scene(ctx, root);
+  scene.source_path = name;
+  scene.resolved_toml = resolved_toml(scene, ctx);
+  return scene;
+}
+
+Scene read_deck(const std::string& path, const std::vector<std::string>& overrides) {
+  return parse_deck(read_text(path), path, overrides);
+}
+
+} // namespace segdem

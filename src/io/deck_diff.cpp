@@ -1,0 +1,68 @@
+#include "segdem/io/deck_diff.hpp"
+
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace segdem {
+
+namespace {
+
+void flatten(const toml::node& node, const std::string& prefix,
+             std::map<std::string, std::string>& out) {
+  if (const toml::table* t = node.as_table()) {
+    for (const auto& [k, v] : *t)
+      flatten(v, prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str()), out);
+    return;
+  }
+  if (const toml::array* a = node.as_array()) {
+    if (!a->empty() && a->front().is_table()) { // arrays of tables: species[0], wall[1] ...
+      for (std::size_t i = 0; i < a->size(); ++i)
+        flatten(*a->get(i), prefix + "[" + std::to_string(i) + "]", out);
+      return;
+    }
+  }
+  std::ostringstream s;
+  if (const toml::array* a = node.as_array())
+    s << *a;
+  else
+    node.visit([&](const auto& v) {
+      if constexpr (toml::is_value<decltype(v)>) s << v;
+    });
+  out[prefix] = s.str();
+}
+
+bool is_allowed(const std::string& key, const std::vector<std::string>& allowed) {
+  for (const std::string& a : allowed) {
+    if (key == a) return true;
+    if (key.size() > a.size() && key.compare(0, a.size(), a) == 0 &&
+        (key[a.size()] == '.' || key[a.size()] == '['))
+      return true;
+  }
+  return false;
+}
+
+} // namespace
+
+std::vector<std::string> deck_differences(const std::string& checkpoint_toml,
+                                          const std::string& deck_toml,
+                                          const std::vector<std::string>& allowed) {
+  std::map<std::string, std::string> a, b;
+  flatten(toml::parse(checkpoint_toml), "", a);
+  flatten(toml::parse(deck_toml), "", b);
+  std::vector<std::string> out;
+  for (const auto& [k, v] : a) {
+    if (is_allowed(k, allowed)) continue;
+    auto it = b.find(k);
+    if (it == b.end())
+      out.push_back(k + ": " + v + " in the checkpoint, absent from the deck");
+    else if (it->second != v)
+      out.push_back(k + ": " + v + " in the checkpoint, " + it->second + " in the deck");
+  }
+  for (const auto& [k, v] : b)
+    if (!is_allowed(k, allowed) && a.find(k) == a.end())
+      out.push_back(k + ": absent from the checkpoint, " + v + " in the deck");
+  return out;
+}
+
+} // namespace segdem

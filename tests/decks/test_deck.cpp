@@ -1,0 +1,573 @@
+// The deck reader: good decks give the Scene they describe (defaults included), every bad deck
+// gives a message naming the place, the key, the value and what was expected, --set overrides
+// are validated like deck keys, and the resolved deck reads back to the same Scene.
+#include "segdem/io/deck.hpp"
+#include "segdem/materials.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace segdem {
+namespace {
+
+const std::string kDeckDir = SEGDEM_DECK_TEST_DIR;
+
+std::string good(const std::string& name) { return kDeckDir + "/good/" + name; }
+std::string bad(const std::string& name) { return kDeckDir + "/bad/" + name; }
+
+// The message of the DeckError that reading the deck throws ("" if it does not throw).
+std::string deck_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  try {
+    read_deck(path, overrides);
+  } catch (const DeckError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+// ------------------------------------------------------------------------------ good decks
+
+TEST(GoodDeck, HopperGivesItsValuesAndTheDefaults) {
+  const Scene s = read_deck(good("hopper.toml"));
+  EXPECT_EQ(s.name, "hopper-test");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.domain_lo, Vec3(-0.12, -0.12, -0.01));
+  EXPECT_EQ(s.domain_hi, Vec3(0.12, 0.12, 0.45));
+  EXPECT_EQ(s.gravity, Vec3(0, 0, -9.81));
+
+  ASSERT_EQ(s.species.size(), 2u);
+  EXPECT_EQ(s.species[0].name, "small");
+  EXPECT_EQ(s.species[0].diameter, 0.002);
+  EXPECT_EQ(s.species[0].density, 900.0); // written as the integer 900
+  EXPECT_EQ(s.species[0].youngs_modulus, 1e7);
+  EXPECT_EQ(s.species[0].poisson_ratio, 0.3);
+  EXPECT_EQ(s.species[0].feed_fraction, 0.5);
+  EXPECT_EQ(s.species[1].name, "large");
+  EXPECT_EQ(s.species[1].diameter, 0.005);
+
+  const ContactSpec& c = s.contact;
+  EXPECT_EQ(c.normal, NormalModel::HertzDamped);
+  EXPECT_EQ(c.cn, 0.3);
+  EXPECT_EQ(c.damping_root, 8);
+  EXPECT_TRUE(c.clamp_normal);
+  EXPECT_EQ(c.tangential, TangentialModel::Mindlin);
+  EXPECT_EQ(c.ct, 0.3);
+  EXPECT_EQ(c.mu_pp, 0.5);
+  EXPECT_EQ(c.mu_pw, 0.6);
+  EXPECT_FALSE(c.rescale_history);
+  EXPECT_EQ(c.friction_normal, FrictionNormal::Elastic);
+  EXPECT_EQ(c.wall_material, WallMaterial::SameAsParticles);
+  EXPECT_EQ(c.rolling, RollingModel::ConstantTorque);
+  EXPECT_EQ(c.rolling_coefficient_pp, 0.05);
+  EXPECT_EQ(c.rolling_coefficient_pw, 0.025);
+  EXPECT_EQ(c.rolling_pair_rule, RollingPairRule::ReducedDiameter);
+
+  ASSERT_EQ(s.walls.size(), 2u);
+  EXPECT_EQ(s.walls[0].name, "hopper");
+  const auto& cone = std::get<ConeWall>(s.walls[0].shape);
+  EXPECT_EQ(cone.bottom_center, Vec3::Zero());
+  EXPECT_EQ(cone.axis, Vec3::UnitZ());
+  EXPECT_EQ(cone.bottom_radius, 0.01);
+  EXPECT_EQ(cone.top_radius, 0.1);
+  EXPECT_EQ(cone.height, 0.1);
+  EXPECT_EQ(s.walls[1].name, "wall1");
+  const auto& plug = std::get<PlaneWall>(s.walls[1].shape);
+  EXPECT_EQ(plug.normal, Vec3::UnitZ()); // [0, 0, 2] normalised
+  EXPECT_EQ(plug.inner_radius, 0.0);
+  EXPECT_EQ(plug.outer_radius, 0.01);
+
+  const FeedSpec& f = s.feed;
+  EXPECT_TRUE(f.enabled);
+  EXPECT_EQ(f.shape, InletShape::Circle);
+  EXPECT_EQ(f.center, Vec3(0, 0, 0.3));
+  EXPECT_EQ(f.diameter, 0.01);
+  EXPECT_EQ(f.region_height, 0.05);
+  EXPECT_EQ(f.mass_rate, 0.05);
+  EXPECT_EQ(f.velocity, Vec3::Zero());
+  EXPECT_EQ(f.start_time, 0.0);
+  EXPECT_EQ(f.interval, 20 * s.time.dt);
+  EXPECT_EQ(f.target_count, 0);
+  EXPECT_EQ(f.target_mass, 0.576);
+  EXPECT_EQ(f.max_attempts, 50);
+
+  EXPECT_FALSE(s.pack.enabled);
+  EXPECT_TRUE(s.particles.empty());
+  EXPECT_TRUE(s.time.dt_auto);
+  EXPECT_EQ(s.time.rayleigh_fraction, 0.2);
+  EXPECT_EQ(s.time.duration, 12.0);
+  EXPECT_FALSE(s.time.allow_large_dt);
+  EXPECT_EQ(s.neighbor.skin, 0.25 * 0.002);
+  EXPECT_EQ(s.neighbor.cell_size, 0.0);
+  EXPECT_EQ(s.output.progress_interval, 10.0);
+  EXPECT_TRUE(s.output.final_state);
+  EXPECT_EQ(s.output.snapshot_interval, 0.0);
+  EXPECT_TRUE(s.warnings.empty());
+  EXPECT_EQ(s.source_path, good("hopper.toml"));
+}
+
+TEST(GoodDeck, AutoDtIsAFifthOfTheRayleighTimeOfTheSmallSpheres) {
+  const Scene s = read_deck(good("hopper.toml"));
+  // physics.md 0: t_R = 5.19e-5 s for d = 2 mm, E = 1e7 Pa, nu = 0.3, rho = 900 kg/m^3.
+  EXPECT_NEAR(s.time.dt, 1.038e-5, 0.005 * 1.038e-5);
+  EXPECT_EQ(s.time.dt, 0.2 * rayleigh_time(s.species[0]));
+}
+
+TEST(GoodDeck, BedGivesEveryKeyWrittenAwayFromItsDefault) {
+  const Scene s = read_deck(good("bed.toml"));
+  EXPECT_EQ(s.name, "bed");
+  EXPECT_EQ(s.seed, 123456789u);
+  EXPECT_EQ(s.gravity, Vec3(0, -1, -9));
+  const ContactSpec& c = s.contact;
+  EXPECT_EQ(c.normal, NormalModel::Hertz);
+  EXPECT_EQ(c.cn, 0.1);
+  EXPECT_EQ(c.damping_root, 6);
+  EXPECT_FALSE(c.clamp_normal);
+  EXPECT_EQ(c.tangential, TangentialModel::Off);
+  EXPECT_EQ(c.ct, 0.2);
+  EXPECT_EQ(c.mu_pp, 0.3);
+  EXPECT_EQ(c.mu_pw, 0.4);
+  EXPECT_TRUE(c.rescale_history);
+  EXPECT_EQ(c.friction_normal, FrictionNormal::Clamped);
+  EXPECT_EQ(c.wall_material, WallMaterial::Rigid);
+  EXPECT_EQ(c.rolling, RollingModel::Off);
+  EXPECT_EQ(c.rolling_coefficient_pp, 0.01);
+  EXPECT_EQ(c.rolling_coefficient_pw, 0.02);
+  EXPECT_EQ(c.rolling_pair_rule, RollingPairRule::MeanDiameter);
+
+  const auto& tube = std::get<CylinderWall>(s.walls[0].shape);
+  EXPECT_EQ(tube.axis, Vec3::UnitZ());
+  EXPECT_EQ(tube.radius, 0.04);
+  EXPECT_EQ(tube.height, 0.3);
+  const auto& tilted = std::get<PlaneWall>(s.walls[1].shape);
+  EXPECT_NEAR((tilted.normal - Vec3(0.3, -0.2, 1.0).normalized()).norm(), 0, 1e-15);
+  EXPECT_EQ(tilted.inner_radius, 0.001);
+  EXPECT_EQ(tilted.outer_radius, 0.04);
+
+  const FeedSpec& f = s.feed;
+  EXPECT_EQ(f.shape, InletShape::Slot);
+  EXPECT_EQ(f.length, 0.02);
+  EXPECT_EQ(f.width, 0.01);
+  EXPECT_EQ(f.velocity, Vec3(0, 0, -0.5));
+  EXPECT_EQ(f.start_time, 0.1);
+  EXPECT_EQ(f.interval, 0.001);
+  EXPECT_EQ(f.target_count, 5000);
+  EXPECT_EQ(f.target_mass, 1.5);
+  EXPECT_EQ(f.max_attempts, 20);
+
+  EXPECT_TRUE(s.pack.enabled);
+  EXPECT_EQ(s.pack.count, 300);
+  EXPECT_EQ(s.pack.lo, Vec3(-0.03, -0.03, 0.02));
+  EXPECT_EQ(s.pack.hi, Vec3(0.03, 0.03, 0.1));
+  EXPECT_EQ(s.pack.max_attempts, 100);
+  EXPECT_EQ(s.pack.velocity, Vec3(0, 0, -0.1));
+
+  ASSERT_EQ(s.particles.size(), 2u);
+  EXPECT_EQ(s.particles[0].species, 0);
+  EXPECT_EQ(s.particles[0].position, Vec3(0, 0, 0.2));
+  EXPECT_EQ(s.particles[0].velocity, Vec3(0.1, 0, 0));
+  EXPECT_EQ(s.particles[0].omega, Vec3(0, 5, 0));
+  EXPECT_EQ(s.particles[1].velocity, Vec3::Zero());
+
+  EXPECT_FALSE(s.time.dt_auto);
+  EXPECT_EQ(s.time.dt, 1e-5);
+  EXPECT_EQ(s.time.rayleigh_fraction, 0.1);
+  EXPECT_EQ(s.time.duration, 2.5);
+  EXPECT_TRUE(s.time.allow_large_dt);
+  EXPECT_EQ(s.neighbor.skin, 0.001);
+  EXPECT_EQ(s.neighbor.cell_size, 0.005);
+  EXPECT_EQ(s.output.progress_interval, 30.0);
+  EXPECT_FALSE(s.output.final_state);
+  EXPECT_EQ(s.output.snapshot_interval, 0.05);
+}
+
+TEST(GoodDeck, RunNameDefaultsToTheFileStem) {
+  const std::string text = "[domain]\nlo = [0, 0, 0]\nhi = [1, 1, 1]\n"
+                           "[[species]]\nname = \"a\"\ndiameter = 0.01\ndensity = 1000\n"
+                           "youngs_modulus = 1e7\npoisson_ratio = 0.3\nfeed_fraction = 1\n"
+                           "[time]\nduration = 1\n";
+  const Scene s = parse_deck(text, "decks/my-run.toml");
+  EXPECT_EQ(s.name, "my-run");
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_FALSE(s.feed.enabled);
+  EXPECT_TRUE(s.walls.empty());
+}
+
+TEST(GoodDeck, MissingFileIsReportedPlainly) {
+  EXPECT_EQ(deck_error("no-such-deck.toml"),
+            "cannot open deck 'no-such-deck.toml': No such file or directory");
+}
+
+// ------------------------------------------------------------------------------- bad decks
+
+struct BadCase {
+  std::string name;                   // test name
+  std::string deck;                   // path
+  std::vector<std::string> overrides; // --set arguments
+  std::vector<std::string> fragments; // each must appear in the message
+};
+
+std::vector<BadCase> bad_cases() {
+  const auto file = [](const std::string& n, std::vector<std::string> fragments) {
+    return BadCase{n, bad(n + ".toml"), {}, std::move(fragments)};
+  };
+  const auto set = [](const std::string& n, const std::string& o,
+                      std::vector<std::string> fragments) {
+    return BadCase{n, good("hopper.toml"), {o}, std::move(fragments)};
+  };
+  return {
+      file("typo_key", {"typo_key.toml:23:1:", "unknown key 'contact.mu_p'",
+                        "(did you mean 'contact.mu_pp'?)"}),
+      file("unknown_section",
+           {"unknown_section.toml:22:2:", "unknown key 'contct'", "did you mean 'contact'?"}),
+      file("key_outside_section", {"key_outside_section.toml:2:1:", "unknown key 'seed'",
+                                   "did you mean 'run.seed'?"}),
+      file("wrong_type", {"wrong_type.toml:8:12:", "species[0].diameter = \"2mm\"",
+                          "expected a number, diameter > 0", "got a string"}),
+      file("wrong_type_bool", {"wrong_type_bool.toml:43:18:", "time.allow_large_dt = \"yes\"",
+                               "expected true or false", "got a string"}),
+      file("negative_diameter", {"negative_diameter.toml:16:12:",
+                                 "species[1].diameter = -0.005", "expected diameter > 0"}),
+      file("feed_fraction_above_one",
+           {"feed_fraction_above_one.toml:12:17:", "species[0].feed_fraction = 1.5",
+            "expected 0 <= feed_fraction <= 1"}),
+      file("fractions_sum", {"fractions_sum.toml:20:17:", "species[1].feed_fraction = 0.4",
+                             "sum to 0.9", "expected a sum of 1"}),
+      file("poisson_half", {"poisson_half.toml:11:17:", "species[0].poisson_ratio = 0.5",
+                            "expected 0 <= poisson_ratio < 0.5"}),
+      // A missing section has no line of its own: the message names the file only.
+      file("missing_time", {"missing_time.toml: missing required section [time]", "duration"}),
+      file("missing_duration", {"missing_duration.toml:41:1:",
+                                "missing required key 'time.duration'", "expected duration > 0"}),
+      file("dt_above_limit", {"dt_above_limit.toml:42:6:", "time.dt = 3e-5", "0.5778 t_R(min)",
+                              "expected dt <= 0.5 t_R(min)", "time.allow_large_dt = true"}),
+      file("dt_bad_string", {"dt_bad_string.toml:42:6:", "time.dt = \"fast\"",
+                             "expected a time step in s (> 0) or \"auto\""}),
+      file("unknown_contact_model", {"unknown_contact_model.toml:23:10:",
+                                     "contact.normal = \"hooke\"",
+                                     "expected one of \"hertz_damped\" or \"hertz\""}),
+      file("unknown_wall_type", {"unknown_wall_type.toml:27:8:", "wall[0].type = \"sphere\"",
+                                 "expected one of \"plane\", \"cone\" or \"cylinder\""}),
+      file("wrong_wall_key", {"wrong_wall_key.toml:30:1:",
+                              "unknown key 'wall[0].radius' for a cone wall", "top_radius"}),
+      file("cone_radii", {"cone_radii.toml:30:14:", "wall[0].top_radius = 0.004",
+                          "expected top_radius > 0.005"}),
+      file("zero_normal", {"zero_normal.toml:37:10:", "wall[1].normal = [0, 0, 0]",
+                           "expected a non-zero vector"}),
+      file("feed_outside_domain",
+           {"feed_outside_domain.toml:35:10:", "feed.center = [0.0, 0.0, 0.29]",
+            "spans z = 0.29 .. 0.31 m", "expected the feed insertion region inside [domain]"}),
+      file("feed_not_enclosed",
+           {"feed_not_enclosed.toml:35:10:", "feed.center = [0.055, 0.0, 0.2]",
+            "0.055 m from the axis of cone wall 'hopper'", "radius 0.05 m",
+            "expected the feed centre over the opening"}),
+      file("unknown_particle_species",
+           {"unknown_particle_species.toml:45:11:", "particle[0].species = \"medium\"",
+            "unknown species", "expected one of \"small\" or \"large\""}),
+      file("particle_outside_domain",
+           {"particle_outside_domain.toml:46:12:", "particle[0].position = [0.0, 0.0, 0.2995]",
+            "expected the particle inside [domain]"}),
+      file("duplicate_species", {"duplicate_species.toml:15:8:", "species[1].name = \"small\"",
+                                 "duplicate species name", "expected unique names"}),
+      file("vector_length_two", {"vector_length_two.toml:3:6:", "domain.lo = [-0.06, -0.06]",
+                                 "expected an array of 3 numbers", "got 2 elements"}),
+      file("cell_size_small", {"cell_size_small.toml:45:13:", "neighbor.cell_size = 0.005",
+                               "expected cell_size >= largest diameter + skin", "0.0055 m"}),
+      file("skin_zero", {"skin_zero.toml:45:8:", "neighbor.skin = 0.0", "expected skin > 0"}),
+      file("feed_no_target", {"feed_no_target.toml:33:1:", "[feed]",
+                              "expected feed.target_count > 0 or feed.target_mass > 0",
+                              "got neither"}),
+      file("negative_mass_rate", {"negative_mass_rate.toml:38:13:", "feed.mass_rate = -0.01",
+                                  "expected mass_rate > 0"}),
+      file("pack_outside_domain", {"pack_outside_domain.toml:47:6:",
+                                   "pack.hi = [0.04, 0.04, 0.35]", "spans z = 0.1 .. 0.35 m",
+                                   "expected the pack box inside [domain]"}),
+      file("syntax_error", {"syntax_error.toml:4:1:", "TOML syntax error",
+                            "expected comma or closing ']'"}),
+      set("set_unknown_key", "contact.mu_p=0.4",
+          {"--set contact.mu_p=0.4: unknown key 'contact.mu_p' (did you mean 'contact.mu_pp'?)"}),
+      set("set_bad_value", "contact.mu_pp=-0.4",
+          {"--set contact.mu_pp=-0.4: contact.mu_pp = -0.4: expected 0 <= mu_pp <= 2"}),
+      set("set_bad_string", "time.dt=fast",
+          {"--set time.dt=fast: time.dt = \"fast\": expected a time step in s (> 0) or \"auto\""}),
+      set("set_bad_choice", "contact.rolling.model=offf",
+          {"--set contact.rolling.model=offf: contact.rolling.model = \"offf\"",
+           "expected one of \"constant_torque\" or \"off\"", "(did you mean \"off\"?)"}),
+      set("set_missing_element", "species[2].diameter=0.003",
+          {"--set species[2].diameter=0.003: species[2] does not exist",
+           "the deck has 2 [[species]] tables"}),
+      set("set_wall_key_of_other_type", "wall[0].radius=0.1",
+          {"--set wall[0].radius=0.1: unknown key 'wall[0].radius'", "top_radius"}),
+      set("set_section", "contact=1", {"--set contact=1: 'contact' is a section"}),
+      set("set_no_value", "contact.mu_pp", {"--set contact.mu_pp: expected key=value"}),
+      set("set_bad_toml", "domain.lo=[1,2", {"--set domain.lo=[1,2: the value is not valid TOML"}),
+      set("set_short_vector", "domain.lo=[0,0]",
+          {"--set domain.lo=[0,0]: domain.lo = [0,0]", "expected an array of 3 numbers",
+           "got 2 elements"}),
+  };
+}
+
+class BadDeck : public testing::TestWithParam<BadCase> {};
+
+TEST_P(BadDeck, MessageNamesPlaceKeyValueAndExpectation) {
+  const BadCase& c = GetParam();
+  const std::string message = deck_error(c.deck, c.overrides);
+  ASSERT_FALSE(message.empty()) << c.deck << " was accepted";
+  for (const std::string& fragment : c.fragments)
+    EXPECT_NE(message.find(fragment), std::string::npos)
+        << "missing \"" << fragment << "\" in:\n  " << message;
+}
+
+INSTANTIATE_TEST_SUITE_P(Deck, BadDeck, testing::ValuesIn(bad_cases()),
+                         [](const testing::TestParamInfo<BadCase>& info) {
+                           return info.param.name;
+                         });
+
+TEST(BadDeck, EveryFileInBadHasACase) {
+  std::set<std::string> covered;
+  for (const BadCase& c : bad_cases())
+    if (c.overrides.empty()) covered.insert(std::filesystem::path(c.deck).filename().string());
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kDeckDir + "/bad")) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    EXPECT_TRUE(covered.count(entry.path().filename().string())) << entry.path();
+  }
+  EXPECT_EQ(files, covered.size());
+  EXPECT_GE(files, 23u); // at least 22 single-fault decks and the malformed one
+}
+
+// ------------------------------------------------------------------------------- overrides
+
+TEST(Overrides, ChangeTheValues) {
+  const Scene s = read_deck(good("hopper.toml"),
+                            {"contact.mu_pp=0.4", "species[0].diameter=0.003", "time.dt=1e-5",
+                             "contact.rolling.model=off", "contact.wall_material=\"rigid\"",
+                             "run.name=sweep 7", "feed.velocity=[0, 0, -1]"});
+  EXPECT_EQ(s.contact.mu_pp, 0.4);
+  EXPECT_EQ(s.species[0].diameter, 0.003);
+  EXPECT_EQ(s.species[1].diameter, 0.005);
+  EXPECT_FALSE(s.time.dt_auto);
+  EXPECT_EQ(s.time.dt, 1e-5);
+  EXPECT_EQ(s.contact.rolling, RollingModel::Off);
+  EXPECT_EQ(s.contact.wall_material, WallMaterial::Rigid);
+  EXPECT_EQ(s.name, "sweep 7");
+  EXPECT_EQ(s.feed.velocity, Vec3(0, 0, -1));
+}
+
+TEST(Overrides, LaterOverridesWin) {
+  const Scene s = read_deck(good("hopper.toml"), {"contact.mu_pp=0.4", "contact.mu_pp=0.7"});
+  EXPECT_EQ(s.contact.mu_pp, 0.7);
+}
+
+TEST(Overrides, CanAddAnOptionalKeyOrSection) {
+  const Scene s = read_deck(good("hopper.toml"), {"neighbor.skin=0.001", "time.dt=auto",
+                                                  "time.rayleigh_fraction=0.1"});
+  EXPECT_EQ(s.neighbor.skin, 0.001);
+  EXPECT_TRUE(s.time.dt_auto);
+  EXPECT_EQ(s.time.dt, 0.1 * rayleigh_time(s.species[0]));
+}
+
+TEST(Overrides, AreValidatedAcrossSections) {
+  // The cone's top radius below the feed's distance from the axis: caught by the enclosure check.
+  const std::string m = deck_error(good("hopper.toml"), {"feed.center=[0.09, 0, 0.3]",
+                                                         "wall[0].top_radius=0.05"});
+  EXPECT_NE(m.find("--set feed.center=[0.09, 0, 0.3]: feed.center = [0.09, 0, 0.3]"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("cone wall 'hopper'"), std::string::npos) << m;
+}
+
+TEST(Overrides, AreRecordedInTheResolvedDeck) {
+  const Scene s = read_deck(good("hopper.toml"), {"contact.mu_pp=0.4"});
+  EXPECT_NE(s.resolved_toml.find("# override: --set contact.mu_pp=0.4\n"), std::string::npos);
+  EXPECT_NE(s.resolved_toml.find("mu_pp = 0.4\n"), std::string::npos);
+}
+
+// ------------------------------------------------------------------------------- warnings
+
+TEST(Warnings, DtAboveAFifthOfTheRayleighTimeWarns) {
+  const Scene s = read_deck(good("hopper.toml"), {"time.dt=1.5e-5"});
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("--set time.dt=1.5e-5: time.dt = 1.5e-5"), std::string::npos);
+  EXPECT_NE(s.warnings[0].find("above the usual 0.2 t_R(min)"), std::string::npos);
+}
+
+TEST(Warnings, DtAboveTheStabilityLimitNeedsTheOptIn) {
+  EXPECT_NE(deck_error(good("hopper.toml"), {"time.dt=3e-5"}).find("expected dt <= 0.5 t_R"),
+            std::string::npos);
+  const Scene s = read_deck(good("hopper.toml"), {"time.dt=3e-5", "time.allow_large_dt=true"});
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("above the stability limit"), std::string::npos);
+}
+
+// ------------------------------------------------------------------------------ round trip
+
+void expect_same(const PlaneWall& a, const PlaneWall& b) {
+  EXPECT_EQ(a.point, b.point);
+  EXPECT_EQ(a.normal, b.normal);
+  EXPECT_EQ(a.inner_radius, b.inner_radius);
+  EXPECT_EQ(a.outer_radius, b.outer_radius);
+}
+
+void expect_same(const ConeWall& a, const ConeWall& b) {
+  EXPECT_EQ(a.bottom_center, b.bottom_center);
+  EXPECT_EQ(a.axis, b.axis);
+  EXPECT_EQ(a.bottom_radius, b.bottom_radius);
+  EXPECT_EQ(a.top_radius, b.top_radius);
+  EXPECT_EQ(a.height, b.height);
+}
+
+void expect_same(const CylinderWall& a, const CylinderWall& b) {
+  EXPECT_EQ(a.bottom_center, b.bottom_center);
+  EXPECT_EQ(a.axis, b.axis);
+  EXPECT_EQ(a.radius, b.radius);
+  EXPECT_EQ(a.height, b.height);
+}
+
+void expect_same_contact(const ContactSpec& a, const ContactSpec& b) {
+  EXPECT_EQ(a.normal, b.normal);
+  EXPECT_EQ(a.cn, b.cn);
+  EXPECT_EQ(a.damping_root, b.damping_root);
+  EXPECT_EQ(a.clamp_normal, b.clamp_normal);
+  EXPECT_EQ(a.tangential, b.tangential);
+  EXPECT_EQ(a.ct, b.ct);
+  EXPECT_EQ(a.mu_pp, b.mu_pp);
+  EXPECT_EQ(a.mu_pw, b.mu_pw);
+  EXPECT_EQ(a.rescale_history, b.rescale_history);
+  EXPECT_EQ(a.friction_normal, b.friction_normal);
+  EXPECT_EQ(a.rolling, b.rolling);
+  EXPECT_EQ(a.rolling_coefficient_pp, b.rolling_coefficient_pp);
+  EXPECT_EQ(a.rolling_coefficient_pw, b.rolling_coefficient_pw);
+  EXPECT_EQ(a.rolling_pair_rule, b.rolling_pair_rule);
+  EXPECT_EQ(a.wall_material, b.wall_material);
+}
+
+void expect_same_feed(const FeedSpec& a, const FeedSpec& b) {
+  EXPECT_EQ(a.enabled, b.enabled);
+  EXPECT_EQ(a.shape, b.shape);
+  EXPECT_EQ(a.center, b.center);
+  EXPECT_EQ(a.diameter, b.diameter);
+  EXPECT_EQ(a.length, b.length);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.region_height, b.region_height);
+  EXPECT_EQ(a.mass_rate, b.mass_rate);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.start_time, b.start_time);
+  EXPECT_EQ(a.interval, b.interval);
+  EXPECT_EQ(a.target_count, b.target_count);
+  EXPECT_EQ(a.target_mass, b.target_mass);
+  EXPECT_EQ(a.max_attempts, b.max_attempts);
+}
+
+void expect_same_placement(const Scene& a, const Scene& b) {
+  EXPECT_EQ(a.pack.enabled, b.pack.enabled);
+  EXPECT_EQ(a.pack.count, b.pack.count);
+  EXPECT_EQ(a.pack.lo, b.pack.lo);
+  EXPECT_EQ(a.pack.hi, b.pack.hi);
+  EXPECT_EQ(a.pack.max_attempts, b.pack.max_attempts);
+  EXPECT_EQ(a.pack.velocity, b.pack.velocity);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    EXPECT_EQ(a.particles[i].species, b.particles[i].species);
+    EXPECT_EQ(a.particles[i].position, b.particles[i].position);
+    EXPECT_EQ(a.particles[i].velocity, b.particles[i].velocity);
+    EXPECT_EQ(a.particles[i].omega, b.particles[i].omega);
+  }
+}
+
+// Every field but source_path and resolved_toml (whose header names the source).
+void expect_same_scene(const Scene& a, const Scene& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.domain_lo, b.domain_lo);
+  EXPECT_EQ(a.domain_hi, b.domain_hi);
+  EXPECT_EQ(a.gravity, b.gravity);
+  ASSERT_EQ(a.species.size(), b.species.size());
+  for (std::size_t i = 0; i < a.species.size(); ++i) {
+    EXPECT_EQ(a.species[i].name, b.species[i].name);
+    EXPECT_EQ(a.species[i].diameter, b.species[i].diameter);
+    EXPECT_EQ(a.species[i].density, b.species[i].density);
+    EXPECT_EQ(a.species[i].youngs_modulus, b.species[i].youngs_modulus);
+    EXPECT_EQ(a.species[i].poisson_ratio, b.species[i].poisson_ratio);
+    EXPECT_EQ(a.species[i].feed_fraction, b.species[i].feed_fraction);
+  }
+  expect_same_contact(a.contact, b.contact);
+  ASSERT_EQ(a.walls.size(), b.walls.size());
+  for (std::size_t i = 0; i < a.walls.size(); ++i) {
+    EXPECT_EQ(a.walls[i].name, b.walls[i].name);
+    ASSERT_EQ(a.walls[i].shape.index(), b.walls[i].shape.index());
+    std::visit(
+        [&](const auto& wa) {
+          expect_same(wa, std::get<std::decay_t<decltype(wa)>>(b.walls[i].shape));
+        },
+        a.walls[i].shape);
+  }
+  expect_same_feed(a.feed, b.feed);
+  expect_same_placement(a, b);
+  EXPECT_EQ(a.time.dt, b.time.dt);
+  EXPECT_EQ(a.time.dt_auto, b.time.dt_auto);
+  EXPECT_EQ(a.time.rayleigh_fraction, b.time.rayleigh_fraction);
+  EXPECT_EQ(a.time.duration, b.time.duration);
+  EXPECT_EQ(a.time.allow_large_dt, b.time.allow_large_dt);
+  EXPECT_EQ(a.neighbor.skin, b.neighbor.skin);
+  EXPECT_EQ(a.neighbor.cell_size, b.neighbor.cell_size);
+  EXPECT_EQ(a.output.progress_interval, b.output.progress_interval);
+  EXPECT_EQ(a.output.final_state, b.output.final_state);
+  EXPECT_EQ(a.output.snapshot_interval, b.output.snapshot_interval);
+  EXPECT_EQ(a.warnings.size(), b.warnings.size());
+}
+
+// The resolved deck without its header comments.
+std::string body(const std::string& resolved) {
+  return resolved.substr(resolved.find("\n[run]") + 1);
+}
+
+class RoundTrip : public testing::TestWithParam<std::vector<std::string>> {};
+
+TEST_P(RoundTrip, ResolvedDeckReadsBackToTheSameScene) {
+  const std::vector<std::string>& args = GetParam();
+  const Scene first = read_deck(good(args[0]), {args.begin() + 1, args.end()});
+  const Scene again = parse_deck(first.resolved_toml, "resolved.toml");
+  expect_same_scene(first, again);
+  EXPECT_EQ(body(first.resolved_toml), body(again.resolved_toml));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Deck, RoundTrip,
+    testing::Values(std::vector<std::string>{"hopper.toml"}, std::vector<std::string>{"bed.toml"},
+                    std::vector<std::string>{"hopper.toml", "contact.mu_pp=0.4",
+                                             "time.rayleigh_fraction=0.15",
+                                             "wall[1].normal=[1e-3, 2e-3, 0.7]"}));
+
+// ------------------------------------------------------------------------- derived report
+
+TEST(DerivedReport, GivesTheNumbersOfTheBaseCase) {
+  const std::string r = derived_report(read_deck(good("hopper.toml")));
+  // physics.md 5: 0.576 kg of a 50/50 mixture of 2 mm and 5 mm spheres.
+  EXPECT_NE(r.find("76394"), std::string::npos) << r;
+  EXPECT_NE(r.find("4889"), std::string::npos) << r;
+  EXPECT_NE(r.find("5.192e-05"), std::string::npos) << r; // t_R of the 2 mm spheres
+  EXPECT_NE(r.find("dt / t_R(min)  0.2"), std::string::npos) << r;
+  EXPECT_NE(r.find("small-large"), std::string::npos) << r;
+  EXPECT_NE(r.find("large-wall"), std::string::npos) << r;
+  EXPECT_NE(r.find("0.0007143"), std::string::npos) << r; // R* of small-large, m
+  EXPECT_NE(r.find("impact speed  2.426 m/s"), std::string::npos) << r; // sqrt(2 g 0.3 m)
+  EXPECT_NE(r.find("particle-steps"), std::string::npos) << r;
+}
+
+TEST(DerivedReport, CountsPackAndExplicitParticles) {
+  const std::string r = derived_report(read_deck(good("bed.toml")));
+  EXPECT_NE(r.find("pack"), std::string::npos) << r;
+  EXPECT_NE(r.find("[[particle]]"), std::string::npos) << r;
+  EXPECT_NE(r.find("rigid walls"), std::string::npos) << r;
+  EXPECT_NE(r.find("rolling friction off"), std::string::npos) << r;
+}
+
+} // namespace
+} // namespace segdem

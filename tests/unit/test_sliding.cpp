@@ -1,0 +1,124 @@
+// A sphere launched without spin along a horizontal floor under gravity (physics.md 3(c)): it
+// slides, decelerating at mu g while friction spins it up, until v = omega R'; then it rolls.
+// Rigid theory: v* = (5/7) v0 without rolling friction and 0.6962 v0 with mu_r = 0.05 R (the
+// rolling torque acts from the start), for both sizes.
+//
+// Settling: the sphere starts at its static Hertz overlap delta_s = (m g / K)^(2/3) under its own
+// weight, with zero vertical velocity, so there is no bounce; only the first half-kick (taken with
+// the zero initial force) perturbs it, by g dt / 2 = 5e-5 m/s, and the normal damping removes that
+// within a few normal periods.
+//
+// Measurement: straight lines are fitted to v(t) in the sliding phase and in the rolling phase
+// (away from the transition, where the Mindlin spring engages over a few tangential periods) and
+// intersected; v* is the velocity at the intersection. This is insensitive to the transient.
+//
+// Step: dt = 1e-5 s. The stiffest mode is the tangential one of the resting small sphere:
+// k_n = 2 E* sqrt(R delta_s) = 188 N/m, omega_t = sqrt(3.5 * 0.8235 k_n / m) = 1.2e4 rad/s, a
+// period of 0.52 ms = 52 steps (the large sphere: 1.1 ms).
+#include "physics_helpers.hpp"
+#include "segdem/simulation.hpp"
+
+#include <cstdio>
+#include <gtest/gtest.h>
+
+using namespace segdem;
+
+namespace {
+
+constexpr double kMu = 0.6;
+constexpr double kDt = 1e-5;
+
+struct SlideResult {
+  double v_star = 0;      // velocity at the end of sliding (line intersection)
+  double t_star = 0;      // time at the end of sliding
+  double slide_slope = 0; // dv/dt while sliding
+  double roll_slope = 0;  // dv/dt while rolling
+  double final_slip = 0;  // |v - omega R'| at the end of the run
+};
+
+SlideResult slide(int species, double v0, bool rolling_friction) {
+  Scene s = phys::box_scene(kDt, Vec3(-0.02, -0.02, -0.02), Vec3(0.25, 0.02, 0.02));
+  s.gravity = Vec3(0, 0, -phys::kG0);
+  s.contact.mu_pw = kMu;
+  s.contact.rolling = rolling_friction ? RollingModel::ConstantTorque : RollingModel::Off;
+  s.contact.rolling_coefficient_pw = 0.025; // mu_r = 0.025 d = 0.05 R
+  s.walls = {scenes::floor_wall(0.0)};
+  const double r = phys::radius(species), m = phys::mass(species);
+  const double delta = phys::static_overlap(species, m * phys::kG0);
+  s.particles = {scenes::particle(species, Vec3(0, 0, r - delta), Vec3(v0, 0, 0))};
+
+  // Expected end of sliding with the arm R' = R - delta/2 (only used to place the fit windows).
+  const double rp = r - 0.5 * delta, mur = rolling_friction ? 0.05 * r : 0.0;
+  const double m_over_i = 1.0 / (0.4 * r * r);
+  const double t_star = v0 / (phys::kG0 * (kMu + (kMu * rp * rp - mur * rp) * m_over_i));
+
+  Simulation sim(s, Comm());
+  std::vector<double> ts, vs, tr, vr;
+  const double t_end = t_star + 0.05;
+  while (sim.time() < t_end) {
+    sim.step();
+    const double t = sim.time();
+    const double v = sim.particles().v[0].x();
+    if (t > 0.1 * t_star && t < 0.8 * t_star) {
+      ts.push_back(t);
+      vs.push_back(v);
+    }
+    if (t > t_star + 0.01) {
+      tr.push_back(t);
+      vr.push_back(v);
+    }
+  }
+  const phys::LineFit fs = phys::fit_line(ts, vs), fr = phys::fit_line(tr, vr);
+  SlideResult res;
+  res.t_star = (fr.intercept - fs.intercept) / (fs.slope - fr.slope);
+  res.v_star = fs.at(res.t_star);
+  res.slide_slope = fs.slope;
+  res.roll_slope = fr.slope;
+  const Particles& p = sim.particles();
+  res.final_slip = std::abs(p.v[0].x() - p.omega[0].y() * rp);
+  std::printf("species %d, rolling friction %d: v*/v0 = %.5f, t* = %.5f s, sliding a = %.4f, "
+              "rolling a = %.4f m/s^2, final slip %.2g m/s\n",
+              species, rolling_friction ? 1 : 0, res.v_star / v0, res.t_star, res.slide_slope,
+              res.roll_slope, res.final_slip);
+  return res;
+}
+
+struct Case {
+  const char* name;
+  int species;
+};
+const Case kSizes[] = {{"small", 0}, {"large", 1}};
+
+// No rolling friction: v* = 5/7 v0 within 1 %; sliding deceleration mu g within 1 %; afterwards
+// it rolls without loss.
+TEST(SlidingToRolling, FiveSeventhsWithoutRollingFriction) {
+  const double v0 = 1.0;
+  for (const Case& c : kSizes) {
+    const SlideResult r = slide(c.species, v0, false);
+    EXPECT_NEAR(r.v_star, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0) << c.name;
+    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, 0.01 * kMu * phys::kG0) << c.name;
+    EXPECT_NEAR(r.t_star, 2.0 * v0 / (7.0 * kMu * phys::kG0), 0.01 * 0.04854) << c.name;
+    EXPECT_NEAR(r.roll_slope, 0.0, 0.01 * 0.350) << c.name << ": no rolling friction, no loss";
+    EXPECT_LT(r.final_slip, 1e-3 * v0) << c.name << ": rolls without slip";
+  }
+}
+
+// Rolling friction mu_r = 0.05 R from the start: t* = v0 / (g (3.5 mu - 2.5 mu_r/R)) and
+// v* = v0 (1 - mu / (3.5 mu - 2.5 mu_r/R)) = 0.6962 v0 within 1 %; afterwards the rolling
+// deceleration (5/7)(mu_r/R) g = 0.350 m/s^2 within 2 %.
+TEST(SlidingToRolling, WithRollingFriction) {
+  const double v0 = 1.0;
+  const double v_star = v0 * (1.0 - kMu / (3.5 * kMu - 2.5 * 0.05));
+  const double t_star = v0 / (phys::kG0 * (3.5 * kMu - 2.5 * 0.05));
+  for (const Case& c : kSizes) {
+    const SlideResult r = slide(c.species, v0, true);
+    EXPECT_NEAR(v_star, 0.6962 * v0, 1e-4);
+    EXPECT_NEAR(r.v_star, v_star, 0.01 * v_star) << c.name;
+    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, 0.01 * kMu * phys::kG0) << c.name;
+    EXPECT_NEAR(r.t_star, t_star, 0.01 * t_star) << c.name;
+    EXPECT_NEAR(r.roll_slope, -0.350, 0.02 * 0.350) << c.name;
+    EXPECT_LT(r.final_slip, 1e-3 * v0) << c.name << ": rolls without slip";
+  }
+}
+
+} // namespace

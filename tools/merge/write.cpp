@@ -1,0 +1,241 @@
+// Second pass of segdem-merge: streams the snapshots, one row of every time series at a time.
+#include "merge.hpp"
+#include "segdem/io/h5_file.hpp"
+#include "segdem/io/snapshot.hpp"
+#include "segdem/io/xdmf.hpp"
+#include "segdem/version.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+namespace segdem::merge {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A time series /particles/all/<name>/{step, time, value[T][N](x3)}.
+struct Series {
+  const char* name;
+  int cols;
+  bool integer;
+  const char* unit;
+};
+constexpr Series kSeries[] = {
+    {"position", 3, false, "m"},      {"velocity", 3, false, "m s-1"},
+    {"omega", 3, false, "s-1"},       {"coordination", 1, true, nullptr},
+    {"owner_rank", 1, true, nullptr}, {"force", 3, false, "N"},
+    {"torque", 3, false, "N m"},
+};
+
+// value[T][N](x3), chunked about 1 MiB along the particle axis, with the padding as fill value.
+h5::Object create_value(const h5::Object& group, const Series& s, hsize_t frames, hsize_t n) {
+  const std::size_t elem = s.integer ? 4 : 8;
+  const hsize_t per_chunk = std::max<hsize_t>(1, (hsize_t(1) << 20) / (elem * hsize_t(s.cols)));
+  std::vector<hsize_t> dims{frames, n}, chunk{1, std::max<hsize_t>(1, std::min(n, per_chunk))};
+  if (s.cols == 3) {
+    dims.push_back(3);
+    chunk.push_back(3);
+  }
+  const std::string where = group.where();
+  h5::Handle dcpl = h5::checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, where, "dcpl");
+  h5::check(H5Pset_chunk(dcpl.get(), int(chunk.size()), chunk.data()), where, "cannot chunk");
+  const hid_t type = s.integer ? H5T_NATIVE_INT32 : H5T_NATIVE_DOUBLE;
+  const double fill_f = kFillFloat;
+  const std::int32_t fill_i = kFillInt;
+  h5::check(H5Pset_fill_value(dcpl.get(), type,
+                              s.integer ? static_cast<const void*>(&fill_i)
+                                        : static_cast<const void*>(&fill_f)),
+            where, "cannot set the fill value");
+  h5::Object value = h5::create_dataset(group, "value", s.integer ? H5T_STD_I32LE : H5T_IEEE_F64LE,
+                                        dims, dcpl.get());
+  if (s.unit) h5::write_attr(value, "unit", std::string(s.unit));
+  return value;
+}
+
+template <class T>
+h5::Object write_table(const h5::Object& parent, const std::string& name, hid_t file_type,
+                       const std::vector<T>& data) {
+  h5::Object ds = h5::create_dataset(parent, name, file_type, {hsize_t(data.size())});
+  h5::write_rows(ds, h5::native_type<T>(), 0, data.size(), data.data());
+  return ds;
+}
+
+void write_metadata(const h5::Object& file, const RunIndex& index) {
+  h5::write_attr(file, "format", std::string(kRunFormat));
+  h5::write_attr(file, "format_version", kRunFormatVersion);
+  h5::write_attr(file, "segdem_version", std::string(kVersion));
+  h5::write_attr(file, "git_sha", std::string(kGitSha));
+  h5::write_attr(file, "deck_sha256", index.deck_sha256);
+  h5::write_attr(file, "n_frames", std::int64_t(index.snapshots.size()));
+  h5::write_attr(file, "n_particles", std::int64_t(index.ids.size()));
+  h5::write_attr(file, "units", std::string("SI"));
+  h5::write_attr(file, "fill_float", kFillFloat);
+  h5::write_attr(file, "fill_int", std::int64_t(kFillInt));
+  h5::Object h5md = h5::create_group(file, "h5md");
+  h5::write_attr(h5md, "version", std::vector<std::int32_t>{1, 1});
+  const char* user = std::getenv("USER");
+  h5::write_attr(h5::create_group(h5md, "author"), "name",
+                 std::string(user && *user ? user : "unknown"));
+  h5::Object creator = h5::create_group(h5md, "creator");
+  h5::write_attr(creator, "name", std::string("segdem-merge"));
+  h5::write_attr(creator, "version", std::string(kVersion));
+
+  h5::Object box = h5::create_group(file, "particles/all/box");
+  h5::write_attr(box, "dimension", std::int64_t(3));
+  h5::write_attr(box, "boundary", std::vector<std::string>{"none", "none", "none"});
+  const Vec3 lo = index.box_lo, hi = index.box_hi, e = hi - lo;
+  h5::write_attr(box, "edges", std::vector<double>{e.x(), e.y(), e.z()});
+  h5::write_attr(box, "lo", std::vector<double>{lo.x(), lo.y(), lo.z()});
+  h5::write_attr(box, "hi", std::vector<double>{hi.x(), hi.y(), hi.z()});
+
+  h5::Handle type = h5::string_type(index.deck_text.size());
+  h5::Object deck = h5::create_dataset(file, "parameters/deck", type.get(), {});
+  std::string text = index.deck_text + '\0';
+  h5::write_rows(deck, type.get(), 0, 1, text.data());
+  std::vector<std::string> sources;
+  for (const SnapshotEntry& s : index.snapshots) sources.push_back(fs::path(s.path).filename());
+  h5::write_attr(deck, "source_snapshots", sources);
+}
+
+// Scatters one snapshot field into a full row (fill where a particle is absent) and writes it.
+template <class T, class Get>
+void write_row(const h5::Object& value, std::size_t t, std::size_t n_max, int cols,
+               const std::vector<std::size_t>& slot, T fill, Get get, std::vector<T>& row) {
+  row.assign(n_max * std::size_t(cols), fill);
+  for (std::size_t j = 0; j < slot.size(); ++j)
+    for (int c = 0; c < cols; ++c) row[slot[j] * cols + c] = get(j, c);
+  h5::write_rows(value, h5::native_type<T>(), t, 1, row.data());
+}
+
+void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& values,
+                   std::vector<h5::Object>& observables) {
+  std::vector<double> row_f;
+  std::vector<std::int32_t> row_i;
+  const std::size_t n_max = index.ids.size();
+  for (std::size_t t = 0; t < index.snapshots.size(); ++t) {
+    const SnapshotEntry& e = index.snapshots[t];
+    SnapshotData s;
+    try {
+      s = read_snapshot(e.path);
+    } catch (const std::runtime_error& err) {
+      throw MergeError(err.what());
+    }
+    if (std::int64_t(s.size()) != e.n || s.meta.step != e.step)
+      throw MergeError("'" + e.path + "' changed while merging");
+    std::vector<std::size_t> slot(s.size());
+    for (std::size_t j = 0; j < s.size(); ++j)
+      slot[j] = std::size_t(std::lower_bound(index.ids.begin(), index.ids.end(), s.id[j]) -
+                            index.ids.begin());
+    auto vec = [&](const std::vector<Vec3>& v) {
+      return [&v](std::size_t j, int c) { return v[j][c]; };
+    };
+    auto ints = [&](const std::vector<std::int32_t>& v) {
+      return [&v](std::size_t j, int) { return v[j]; };
+    };
+    write_row(values["position"], t, n_max, 3, slot, kFillFloat, vec(s.position), row_f);
+    write_row(values["velocity"], t, n_max, 3, slot, kFillFloat, vec(s.velocity), row_f);
+    write_row(values["omega"], t, n_max, 3, slot, kFillFloat, vec(s.omega), row_f);
+    write_row(values["coordination"], t, n_max, 1, slot, kFillInt, ints(s.coordination), row_i);
+    write_row(values["owner_rank"], t, n_max, 1, slot, kFillInt, ints(s.owner_rank), row_i);
+    if (index.forces) {
+      write_row(values["force"], t, n_max, 3, slot, kFillFloat, vec(s.force), row_f);
+      write_row(values["torque"], t, n_max, 3, slot, kFillFloat, vec(s.torque), row_f);
+    }
+    for (std::size_t k = 0; k < index.observables.size(); ++k) {
+      double v = kFillFloat;
+      for (const auto& [name, x] : e.observables)
+        if (name == index.observables[k]) v = x;
+      h5::write_rows(observables[k], H5T_NATIVE_DOUBLE, t, 1, &v);
+    }
+  }
+}
+
+} // namespace
+
+void write_run(const RunIndex& index, const std::string& out) {
+  h5::Object file = h5::create_serial(out);
+  write_metadata(file, index);
+  h5::Object all = h5::open_group(file, "particles/all");
+  write_table(all, "id", H5T_STD_I64LE, index.ids);
+  h5::Object species = write_table(all, "species", H5T_STD_I32LE, index.species);
+  if (!index.species_names.empty()) h5::write_attr(species, "names", index.species_names);
+  h5::write_attr(write_table(all, "radius", H5T_IEEE_F64LE, index.radius), "unit",
+                 std::string("m"));
+
+  // step and time are written once and hard-linked into every other series (H5MD allows it).
+  std::vector<std::int64_t> steps;
+  std::vector<double> times;
+  for (const SnapshotEntry& e : index.snapshots) {
+    steps.push_back(e.step);
+    times.push_back(e.time);
+  }
+  const hsize_t frames = steps.size(), n_max = index.ids.size();
+  h5::Object step, time;
+  std::map<std::string, h5::Object> values;
+  for (const Series& s : kSeries) {
+    const std::string name = s.name;
+    if (!index.forces && (name == "force" || name == "torque")) continue;
+    h5::Object g = h5::create_group(all, name);
+    if (!step.valid()) {
+      step = write_table(g, "step", H5T_STD_I64LE, steps);
+      time = write_table(g, "time", H5T_IEEE_F64LE, times);
+      h5::write_attr(time, "unit", std::string("s"));
+    } else {
+      h5::hard_link(step, g, "step");
+      h5::hard_link(time, g, "time");
+    }
+    values[name] = create_value(g, s, frames, n_max);
+  }
+  std::vector<h5::Object> observables;
+  for (const std::string& name : index.observables) {
+    h5::Object g = h5::create_group(file, "observables/" + name);
+    h5::hard_link(step, g, "step");
+    h5::hard_link(time, g, "time");
+    h5::Handle dcpl = h5::checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, g.where(), "dcpl");
+    const double fill = kFillFloat;
+    h5::check(H5Pset_fill_value(dcpl.get(), H5T_NATIVE_DOUBLE, &fill), g.where(), "fill value");
+    observables.push_back(h5::create_dataset(g, "value", H5T_IEEE_F64LE, {frames}, dcpl.get()));
+  }
+  stream_frames(index, values, observables);
+  values.clear();
+  observables.clear();
+  h5::close_file(file);
+}
+
+MergeReport merge_run(const MergeOptions& opt, std::ostream& warn) {
+  MergeReport report;
+  report.output = opt.output.empty() ? (fs::path(opt.run_dir) / "run.h5").string() : opt.output;
+  report.xdmf = fs::path(report.output).replace_extension(".xdmf").string();
+  for (const std::string& p : {report.output, report.xdmf}) {
+    std::error_code ec;
+    if (fs::exists(p, ec) && !opt.overwrite)
+      throw MergeError("'" + p + "' already exists (use --overwrite to replace it)");
+  }
+  const RunIndex index = scan_run(opt, warn);
+  const std::string part = report.output + ".part";
+  try {
+    write_run(index, part);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(part, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(part, report.output, ec);
+  if (ec)
+    throw std::runtime_error("cannot rename '" + part + "' to '" + report.output +
+                             "': " + ec.message());
+  XdmfTrajectory traj{
+      fs::path(report.output).filename().string(), {}, std::int64_t(index.ids.size())};
+  for (const SnapshotEntry& e : index.snapshots) traj.times.push_back(e.time);
+  write_xdmf_trajectory(report.xdmf, traj);
+  report.snapshots = index.snapshots.size();
+  report.particles = index.ids.size();
+  report.skipped = index.skipped;
+  return report;
+}
+
+} // namespace segdem::merge
