@@ -149,24 +149,26 @@ void build_gather_list(const Particles& p, const PairList& pairs, GatherList& ga
     }
   }
   // Ascending partner id within each particle: the summation order of design.md 2.3.
-  std::vector<std::pair<ParticleId, std::int32_t>> tmp;
+  struct Entry {
+    ParticleId partner;
+    std::int32_t pair;
+    std::int8_t is_a;
+  };
+  std::vector<Entry> tmp;
   for (std::size_t i = 0; i < p.n_owned; ++i) {
     const auto begin = gather.offset[i], end = gather.offset[i + 1];
     tmp.clear();
     for (auto s = begin; s < end; ++s) {
       const auto k = static_cast<std::size_t>(gather.pair[s]);
       const ParticleId partner = gather.is_a[s] ? p.id[pairs.b[k]] : p.id[pairs.a[k]];
-      tmp.emplace_back(partner, s);
+      tmp.push_back(Entry{partner, gather.pair[s], gather.is_a[s]});
     }
-    std::sort(tmp.begin(), tmp.end());
-    std::vector<std::int32_t> pr(tmp.size());
-    std::vector<std::int8_t> ia(tmp.size());
+    std::sort(tmp.begin(), tmp.end(),
+              [](const Entry& l, const Entry& r) { return l.partner < r.partner; });
     for (std::size_t q = 0; q < tmp.size(); ++q) {
-      pr[q] = gather.pair[tmp[q].second];
-      ia[q] = gather.is_a[tmp[q].second];
+      gather.pair[begin + static_cast<std::int32_t>(q)] = tmp[q].pair;
+      gather.is_a[begin + static_cast<std::int32_t>(q)] = tmp[q].is_a;
     }
-    std::copy(pr.begin(), pr.end(), gather.pair.begin() + begin);
-    std::copy(ia.begin(), ia.end(), gather.is_a.begin() + begin);
   }
 }
 

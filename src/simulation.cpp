@@ -77,6 +77,9 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
     if (dec_.owner(grid.index(c)) != comm_.rank()) continue;
     const SpeciesConstants& s = materials_.species(n.species);
     p_.push_back(n.id, n.species, s.radius, s.mass, n.x, n.v, Vec3::Zero());
+    // A new particle touches nothing (placements never overlap), so its first half-kick
+    // feels gravity alone.
+    p_.f.back() = s.mass * scene_.gravity;
     // Owned particles come first: move the new one in front of the ghosts.
     const std::size_t last = p_.size() - 1;
     if (last != p_.n_owned) {

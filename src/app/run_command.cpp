@@ -85,6 +85,20 @@ void check_resumable(const CheckpointData& c, const Scene& scene, const RunOptio
   throw UsageError(msg);
 }
 
+// A resumed run that reaches its end again keeps the earlier final state under its step.
+void keep_previous_final(const std::string& path) {
+  if (!fs::exists(path)) return;
+  std::string kept = path + ".previous";
+  try {
+    const SnapshotData old = read_snapshot(path, SnapshotFields::Identity);
+    kept = (fs::path(path).parent_path() / ("final_step_" + std::to_string(old.meta.step) + ".h5"))
+               .string();
+  } catch (const std::exception&) {
+  }
+  std::error_code ec;
+  fs::rename(path, kept, ec);
+}
+
 void print_feed_report(const Simulation& sim, std::ostream& out) {
   const FeedState& f = sim.feed().state();
   out << "feed: " << f.events << " events, " << f.inserted << " particles inserted ("
@@ -144,9 +158,11 @@ int run(const RunOptions& opt, const Comm& comm) {
   {
     ScopedPhase t(sim.timers(), Phase::Output);
     stop.note_checkpoint_seconds(output.checkpoint(sim)); // before the final state, never after
-    if (reason == StopReason::None && scene.output.final_state)
-      write_snapshot(comm, (fs::path(dir) / "final.h5").string(), sim.particles(),
-                     snapshot_meta(sim));
+    if (reason == StopReason::None && scene.output.final_state) {
+      const std::string final_path = (fs::path(dir) / "final.h5").string();
+      if (comm.is_root()) keep_previous_final(final_path);
+      write_snapshot(comm, final_path, sim.particles(), snapshot_meta(sim));
+    }
   }
   const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
   print_timing_table(sim, comm, wall, log);

@@ -21,7 +21,9 @@ std::string num(double x) {
   return buf;
 }
 
-std::string count(double n) { return std::to_string(std::llround(n)); }
+std::string count(double n) {
+  return std::to_string(std::llround(n));
+}
 
 using Row = std::vector<std::string>;
 
@@ -112,15 +114,14 @@ std::size_t stiffest(const MaterialTable& m) {
 
 std::string time_section(const Scene& s, const MaterialTable& m) {
   const double t_r = m.min_rayleigh_time();
-  const std::string how = s.time.dt_auto
-                              ? "auto: " + num(s.time.rayleigh_fraction) + " x t_R(min)"
-                              : "given";
-  return "Time step\n" + columns({{"dt", num(s.time.dt) + " s", "(" + how + ")"},
-                                  {"t_R(min)", num(t_r) + " s",
-                                   "(species " + s.species[stiffest(m)].name + ")"},
-                                  {"dt / t_R(min)", num(s.time.dt / t_r), ""},
-                                  {"duration", num(s.time.duration) + " s",
-                                   "(" + num(s.time.duration / s.time.dt) + " steps)"}});
+  const std::string how =
+      s.time.dt_auto ? "auto: " + num(s.time.rayleigh_fraction) + " x t_R(min)" : "given";
+  return "Time step\n" +
+         columns({{"dt", num(s.time.dt) + " s", "(" + how + ")"},
+                  {"t_R(min)", num(t_r) + " s", "(species " + s.species[stiffest(m)].name + ")"},
+                  {"dt / t_R(min)", num(s.time.dt / t_r), ""},
+                  {"duration", num(s.time.duration) + " s",
+                   "(" + num(s.time.duration / s.time.dt) + " steps)"}});
 }
 
 // The lowest point particles can fall to: the lowest rim of a cone or cylinder wall or a
@@ -167,8 +168,9 @@ Impact impact(const Scene& s) {
   const double h = std::max(0.0, top - floor);
   Impact out;
   out.speed = std::sqrt(v0 * v0 + 2 * g * h);
-  out.how = "sqrt(v0^2 + 2 g h) with v0 = " + num(v0) + " m/s, g = " + num(g) + " m/s2, h = " +
-            num(h) + " m (" + from + " " + num(top) + " - lowest wall point " + num(floor) + ")";
+  out.how = "sqrt(v0^2 + 2 g h) with v0 = " + num(v0) + " m/s, g = " + num(g) +
+            " m/s2, h = " + num(h) + " m (" + from + " " + num(top) + " - lowest wall point " +
+            num(floor) + ")";
   if (out.speed <= 0) {
     out.speed = 1;
     out.how = "no fall height: a reference speed of 1 m/s";
@@ -191,8 +193,8 @@ std::string impact_section(const Scene& s, const MaterialTable& m) {
   return "Impact estimate (undamped Hertz, head-on at the impact speed; overlap / smaller d)\n" +
          columns({{"impact speed", num(v.speed) + " m/s", v.how}}) + columns(rows) + "  " +
          s.species[static_cast<std::size_t>(a)].name + "-" +
-         s.species[static_cast<std::size_t>(a)].name + " (smallest): " +
-         num(t_c / s.time.dt) + " steps per contact, peak overlap " +
+         s.species[static_cast<std::size_t>(a)].name + " (smallest): " + num(t_c / s.time.dt) +
+         " steps per contact, peak overlap " +
          num(MaterialTable::hertz_peak_overlap(small, v.speed) / d) + " d\n";
 }
 
@@ -283,13 +285,13 @@ std::string feed_section(const Scene& s) {
   for (std::size_t k = 0; k < n.size(); ++k)
     mass += n[k] * s.species[k].density * kPi / 6 * std::pow(s.species[k].diameter, 3);
   const double fill_end = f.start_time + mass / f.mass_rate;
-  return "Feed\n" + columns({{"mass rate", num(f.mass_rate) + " kg/s", ""},
-                             {"feed mass", num(mass) + " kg", "(of the target fill)"},
-                             {"feeding ends", num(fill_end) + " s",
-                              "(start_time + mass / mass_rate; duration " +
-                                  num(s.time.duration) + " s)"},
-                             {"interval", num(f.interval) + " s",
-                              "(" + num(f.interval / s.time.dt) + " steps between insertions)"}});
+  return "Feed\n" +
+         columns({{"mass rate", num(f.mass_rate) + " kg/s", ""},
+                  {"feed mass", num(mass) + " kg", "(of the target fill)"},
+                  {"feeding ends", num(fill_end) + " s",
+                   "(start_time + mass / mass_rate; duration " + num(s.time.duration) + " s)"},
+                  {"interval", num(f.interval) + " s",
+                   "(" + num(f.interval / s.time.dt) + " steps between insertions)"}});
 }
 
 std::string cost_section(const Scene& s, double total) {

@@ -38,8 +38,8 @@ void read_domain(const Table& root, Scene& s) {
   s.domain_lo = t.vec3("lo", "lowest corner of the simulation box, m");
   s.domain_hi = t.vec3("hi", "highest corner of the simulation box, m");
   if (!(s.domain_lo.array() < s.domain_hi.array()).all())
-    t.fail_value("hi", "expected hi > lo in every component (domain.lo = " +
-                           vec_text(s.domain_lo) + ")");
+    t.fail_value("hi",
+                 "expected hi > lo in every component (domain.lo = " + vec_text(s.domain_lo) + ")");
 }
 
 void read_gravity(const Table& root, Scene& s) {
@@ -68,9 +68,8 @@ void check_fractions_sum(const std::vector<Table>& tables, const Scene& s) {
     terms += (terms.empty() ? "" : " + ") + shortest(sp.feed_fraction) + " (" + sp.name + ")";
   }
   if (std::abs(sum - 1.0) > kFractionTolerance)
-    tables.back().fail_value("feed_fraction", "the feed fractions sum to " + shortest(sum) +
-                                                  " = " + terms +
-                                                  ": expected a sum of 1 (within 1e-9)");
+    tables.back().fail_value("feed_fraction", "the feed fractions sum to " + shortest(sum) + " = " +
+                                                  terms + ": expected a sum of 1 (within 1e-9)");
 }
 
 void read_species(const Table& root, Scene& s) {
@@ -85,9 +84,8 @@ void read_species(const Table& root, Scene& s) {
     SpeciesSpec sp = read_one_species(t);
     for (std::size_t j = 0; j < i; ++j)
       if (s.species[j].name == sp.name)
-        t.fail_value("name", "duplicate species name (species[" + std::to_string(j) +
-                                 "] at " + tables[j].where("name") +
-                                 " has it): expected unique names");
+        t.fail_value("name", "duplicate species name (species[" + std::to_string(j) + "] at " +
+                                 tables[j].where("name") + " has it): expected unique names");
     s.species.push_back(sp);
   }
   check_fractions_sum(tables, s);
@@ -136,23 +134,23 @@ void check_dt_limit(const Table& t, Scene& s, double t_r, const std::string& spe
   const TimeSpec& ts = s.time;
   const double ratio = ts.dt / t_r;
   const std::string key = ts.dt_auto && t.has("rayleigh_fraction") ? "rayleigh_fraction" : "dt";
-  const std::string what = "dt = " + approx(ts.dt) + " s is " + approx(ratio) +
+  const std::string what = "dt = " + approx(ts.dt) + " s = " + approx(ratio) +
                            " t_R(min) (t_R(min) = " + approx(t_r) + " s, species '" + species +
                            "')";
   const double margin = 1 + 1e-12;
   if (ratio > kStableDtFraction * margin) {
     if (!ts.allow_large_dt)
-      t.fail_value(key, what + ": expected dt <= 0.5 t_R(min) = " +
-                            approx(kStableDtFraction * t_r) +
+      t.fail_value(key, what +
+                            ": expected dt <= 0.5 t_R(min) = " + approx(kStableDtFraction * t_r) +
                             " s, the stability limit; set time.allow_large_dt = true to run "
                             "anyway");
     s.warnings.push_back(t.quoted(key) + ": " + what +
-                         " is above the stability limit 0.5 t_R(min); running anyway because "
+                         ", above the stability limit 0.5 t_R(min); running anyway because "
                          "time.allow_large_dt = true");
   } else if (ratio > kUsualDtFraction * margin) {
     s.warnings.push_back(t.quoted(key) + ": " + what +
-                         " is above the usual 0.2 t_R(min); contacts of the smallest particles "
-                         "get few steps (see the steps per contact in segdem check)");
+                         ", above the usual 0.2 t_R(min): contacts of the smallest particles "
+                         "get few steps (see steps/contact in segdem check)");
   }
 }
 
@@ -191,9 +189,9 @@ void read_neighbor(const Table& root, Scene& s) {
       t.real("cell_size", non_negative("cell edge in m; 0 chooses largest diameter + skin"), 0.0);
   const double smallest = d_max + n.skin;
   if (n.cell_size > 0 && n.cell_size < smallest * (1 - 1e-12))
-    t.fail_value("cell_size", "expected cell_size >= largest diameter + skin = " +
-                                  approx(d_max) + " + " + approx(n.skin) + " = " +
-                                  approx(smallest) + " m, or 0 to choose it automatically");
+    t.fail_value("cell_size", "expected cell_size >= largest diameter + skin = " + approx(d_max) +
+                                  " + " + approx(n.skin) + " = " + approx(smallest) +
+                                  " m, or 0 to choose it automatically");
 }
 
 void read_output(const Table& root, Scene& s) {
@@ -204,6 +202,14 @@ void read_output(const Table& root, Scene& s) {
   o.final_state = t.boolean("final_state", true);
   o.snapshot_interval =
       t.real("snapshot_interval", non_negative("simulated s between snapshots; 0: none"), 0.0);
+}
+
+void read_checkpoint(const Table& root, Scene& s) {
+  const Table t = section(root, "checkpoint", kCheckpointKeys);
+  s.checkpoint.interval =
+      t.real("interval", non_negative("simulated s between checkpoints; 0: none"), 0.0);
+  s.checkpoint.wall_interval =
+      t.real("wall_interval", non_negative("wall-clock s between checkpoints; 0: none"), 0.0);
 }
 
 toml::table parse_toml(const std::string& text, const std::string& name) {
@@ -249,6 +255,7 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   read_pack(root, s);
   read_particles(root, s);
   read_output(root, s);
+  read_checkpoint(root, s);
   return s;
 }
 

@@ -57,9 +57,12 @@ void check_box_in_domain(const Table& t, std::string_view lo_key, std::string_vi
 
 std::string_view owner_of(WallType type) {
   switch (type) {
-  case WallType::Plane: return "a plane wall";
-  case WallType::Cone: return "a cone wall";
-  case WallType::Cylinder: return "a cylinder wall";
+  case WallType::Plane:
+    return "a plane wall";
+  case WallType::Cone:
+    return "a cone wall";
+  case WallType::Cylinder:
+    return "a cylinder wall";
   }
   return "a wall";
 }
@@ -70,8 +73,12 @@ PlaneWall read_plane(const Table& t) {
   p.normal = unit(t, "normal", t.vec3("normal", "normal pointing to the particle side"));
   p.inner_radius =
       t.real("inner_radius", non_negative("inner radius of the annulus around point, m"), 0.0);
-  const Bounds outer{p.inner_radius, true, kInf, false,
-                     "outer radius of the annulus around point in m; inf: unbounded", true};
+  const Bounds outer{p.inner_radius,
+                     true,
+                     kInf,
+                     false,
+                     "outer radius of the annulus around point in m; inf: unbounded",
+                     true};
   p.outer_radius = t.real("outer_radius", outer, kInf);
   return p;
 }
@@ -100,9 +107,12 @@ CylinderWall read_cylinder(const Table& t) {
 
 WallShape read_shape(const Table& t, WallType type) {
   switch (type) {
-  case WallType::Plane: return read_plane(t);
-  case WallType::Cone: return read_cone(t);
-  case WallType::Cylinder: return read_cylinder(t);
+  case WallType::Plane:
+    return read_plane(t);
+  case WallType::Cone:
+    return read_cone(t);
+  case WallType::Cylinder:
+    return read_cylinder(t);
   }
   return PlaneWall{};
 }
@@ -122,12 +132,13 @@ void check_column(const Table& t, const std::string& label, const Vec3& base, co
                                "wall");
   const double allowed = radius_at(std::min(h, height));
   if (r >= allowed)
-    t.fail_value("center", "the feed centre is " + approx(r) + " m from the axis of " + label +
-                               (h > height ? ", above its top of radius " : ", where its radius is ") +
-                               approx(allowed) +
-                               " m: expected the feed centre over the opening of every cone and "
-                               "cylinder wall (closer to the axis than the wall's radius at that "
-                               "height, or than its top radius above the top)");
+    t.fail_value("center",
+                 "the feed centre is " + approx(r) + " m from the axis of " + label +
+                     (h > height ? ", above its top of radius " : ", where its radius is ") +
+                     approx(allowed) +
+                     " m: expected the feed centre over the opening of every cone and "
+                     "cylinder wall (closer to the axis than the wall's radius at that "
+                     "height, or than its top radius above the top)");
 }
 
 void check_encloses(const Table& t, const std::string& name, const ConeWall& c, const Vec3& x) {
@@ -137,8 +148,7 @@ void check_encloses(const Table& t, const std::string& name, const ConeWall& c, 
   check_column(t, "cone wall '" + name + "'", c.bottom_center, c.axis, c.height, radius, x);
 }
 
-void check_encloses(const Table& t, const std::string& name, const CylinderWall& c,
-                    const Vec3& x) {
+void check_encloses(const Table& t, const std::string& name, const CylinderWall& c, const Vec3& x) {
   const auto radius = [&c](double) { return c.radius; };
   check_column(t, "cylinder wall '" + name + "'", c.bottom_center, c.axis, c.height, radius, x);
 }
@@ -183,8 +193,8 @@ void read_feed_region(const Table& t, FeedSpec& f) {
 }
 
 void read_feed_targets(const Table& t, FeedSpec& f) {
-  f.target_count = t.integer(
-      "target_count", {0, IntBounds{}.hi, "stop after this many particles; 0: no limit"}, 0);
+  f.target_count = t.integer("target_count",
+                             {0, IntBounds{}.hi, "stop after this many particles; 0: no limit"}, 0);
   f.target_mass =
       t.real("target_mass", non_negative("stop after this mass in kg; 0: no limit"), 0.0);
   if (f.target_count > 0 || f.target_mass > 0) return;
@@ -227,11 +237,10 @@ void read_feed(const Table& root, Scene& s) {
   f.mass_rate = t.real("mass_rate", positive("feed rate in kg/s"));
   f.velocity = t.vec3("velocity", "initial velocity of inserted particles, m/s", Vec3::Zero());
   f.start_time = t.real("start_time", non_negative("simulated time when feeding starts, s"), 0.0);
-  f.interval = t.real("interval", positive("simulated s between insertion events"),
-                      20 * s.time.dt);
+  f.interval = t.real("interval", positive("simulated s between insertion events"), 20 * s.time.dt);
   read_feed_targets(t, f);
-  f.max_attempts = static_cast<int>(t.integer(
-      "max_attempts", {1, INT_MAX, "placement attempts per particle per event"}, 50));
+  f.max_attempts = static_cast<int>(
+      t.integer("max_attempts", {1, INT_MAX, "placement attempts per particle per event"}, 50));
   check_feed_in_domain(t, s);
   check_feed_enclosed(t, s);
 }

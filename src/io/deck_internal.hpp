@@ -4,9 +4,8 @@
 #include "deck_table.hpp"
 
 #include <string>
-#include <vector>
-
 #include <toml++/toml.h>
+#include <vector>
 
 namespace segdem::deck {
 

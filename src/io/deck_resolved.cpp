@@ -22,7 +22,9 @@ std::string vector(const Vec3& v) {
   return s + "]";
 }
 
-std::string boolean(bool b) { return b ? "true" : "false"; }
+std::string boolean(bool b) {
+  return b ? "true" : "false";
+}
 
 std::string string(std::string_view s) {
   std::string out = "\"";
@@ -199,6 +201,9 @@ void write_time(Writer& w, const Scene& s) {
   w.key("progress_interval", number(s.output.progress_interval));
   w.key("final_state", boolean(s.output.final_state));
   w.key("snapshot_interval", number(s.output.snapshot_interval));
+  w.section("[checkpoint]");
+  w.key("interval", number(s.checkpoint.interval));
+  w.key("wall_interval", number(s.checkpoint.wall_interval));
 }
 
 // One comment line, whatever the text holds.

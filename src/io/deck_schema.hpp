@@ -15,9 +15,9 @@ namespace segdem::deck {
 using Keys = std::span<const std::string_view>;
 
 // Top-level sections. The ones in kArraySections are arrays of tables, written [[name]].
-inline constexpr std::string_view kRootKeys[]{"run",      "domain", "gravity",  "species",
-                                              "contact",  "wall",   "feed",     "pack",
-                                              "particle", "time",   "neighbor", "output"};
+inline constexpr std::string_view kRootKeys[]{
+    "run",  "domain",   "gravity", "species",  "contact", "wall",      "feed",
+    "pack", "particle", "time",    "neighbor", "output",  "checkpoint"};
 inline constexpr std::string_view kArraySections[]{"species", "wall", "particle"};
 
 inline constexpr std::string_view kRunKeys[]{"name", "seed"};
@@ -57,6 +57,7 @@ inline constexpr std::string_view kTimeKeys[]{"dt", "rayleigh_fraction", "durati
 inline constexpr std::string_view kNeighborKeys[]{"skin", "cell_size"};
 inline constexpr std::string_view kOutputKeys[]{"progress_interval", "final_state",
                                                 "snapshot_interval"};
+inline constexpr std::string_view kCheckpointKeys[]{"interval", "wall_interval"};
 
 // A named value of an enumerated key.
 template <class E>
@@ -125,7 +126,8 @@ inline Keys section_keys(std::string_view section) {
                         {"particle", kParticleKeys},
                         {"time", kTimeKeys},
                         {"neighbor", kNeighborKeys},
-                        {"output", kOutputKeys}};
+                        {"output", kOutputKeys},
+                        {"checkpoint", kCheckpointKeys}};
   for (const Entry& e : entries)
     if (e.name == section) return e.keys;
   return {};

@@ -9,7 +9,9 @@
 
 namespace segdem::deck {
 
-void fail(const std::string& message) { throw DeckError(message); }
+void fail(const std::string& message) {
+  throw DeckError(message);
+}
 
 std::string shortest(double x) {
   if (std::isnan(x)) return "nan";
@@ -33,7 +35,9 @@ std::string approx(double x) {
 
 namespace {
 
-char lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
+char lower(char c) {
+  return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+}
 
 // Optimal string alignment distance: insertions, deletions, substitutions and swaps of two
 // neighbouring characters each cost 1; case is ignored.
@@ -46,7 +50,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     for (std::size_t j = 1; j <= m; ++j) {
       const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
       d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+          lower(a[i - 2]) == lower(b[j - 1]))
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
   }
@@ -131,13 +136,20 @@ std::string did_you_mean(std::string_view word, Keys candidates, std::string_vie
 
 std::string_view type_name(const toml::node& node) {
   switch (node.type()) {
-  case toml::node_type::string: return "a string";
-  case toml::node_type::integer: return "an integer";
-  case toml::node_type::floating_point: return "a floating-point number";
-  case toml::node_type::boolean: return "a boolean";
-  case toml::node_type::array: return "an array";
-  case toml::node_type::table: return "a table";
-  default: return "a date/time";
+  case toml::node_type::string:
+    return "a string";
+  case toml::node_type::integer:
+    return "an integer";
+  case toml::node_type::floating_point:
+    return "a floating-point number";
+  case toml::node_type::boolean:
+    return "a boolean";
+  case toml::node_type::array:
+    return "an array";
+  case toml::node_type::table:
+    return "a table";
+  default:
+    return "a date/time";
   }
 }
 
@@ -165,9 +177,12 @@ std::string describe_int(const IntBounds& b, std::string_view name) {
   const bool has_lo = b.lo != std::numeric_limits<std::int64_t>::min();
   const bool has_hi = b.hi != std::numeric_limits<std::int64_t>::max();
   std::string s = "an integer";
-  if (has_lo && has_hi) s = std::to_string(b.lo) + " <= " + n + " <= " + std::to_string(b.hi);
-  else if (has_lo) s = n + " >= " + std::to_string(b.lo);
-  else if (has_hi) s = n + " <= " + std::to_string(b.hi);
+  if (has_lo && has_hi)
+    s = std::to_string(b.lo) + " <= " + n + " <= " + std::to_string(b.hi);
+  else if (has_lo)
+    s = n + " >= " + std::to_string(b.lo);
+  else if (has_hi)
+    s = n + " <= " + std::to_string(b.hi);
   if (!b.meaning.empty()) s += " (" + std::string(b.meaning) + ")";
   return s;
 }
@@ -236,14 +251,14 @@ void Table::expect_keys(Keys keys, std::string_view owner) {
   for (auto&& [k, node] : *table_) {
     const std::string_view name = k.str();
     if (std::find(keys.begin(), keys.end(), name) != keys.end()) continue;
-    std::string msg = ctx_->where(k.source(), key_path(name)) + ": unknown key '" +
-                      key_path(name) + "'";
+    std::string msg =
+        ctx_->where(k.source(), key_path(name)) + ": unknown key '" + key_path(name) + "'";
     if (!owner.empty()) msg += " for " + std::string(owner);
     // At the top, a key of some section most likely belongs to it ("seed" is run.seed).
     const std::string home = path_.empty() ? home_section(name) : std::string();
-    std::string hint = home.empty() ? did_you_mean(name, keys, path_.empty() ? "" : path_ + ".")
-                                    : " (did you mean '" + home +
-                                          "'? keys go below their [section] header)";
+    std::string hint = home.empty()
+                           ? did_you_mean(name, keys, path_.empty() ? "" : path_ + ".")
+                           : " (did you mean '" + home + "'? keys go below their [section] header)";
     if (hint.empty()) hint = " (expected one of: " + join(keys) + ")";
     fail(msg + hint);
   }
@@ -253,9 +268,13 @@ std::string Table::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
-const toml::node* Table::find(std::string_view key) const { return table_->get(key); }
+const toml::node* Table::find(std::string_view key) const {
+  return table_->get(key);
+}
 
-std::string Table::where() const { return ctx_->where(table_->source(), path_); }
+std::string Table::where() const {
+  return ctx_->where(table_->source(), path_);
+}
 
 std::string Table::where(std::string_view key) const {
   const toml::node* node = find(key);
@@ -274,8 +293,7 @@ void Table::fail_value(std::string_view key, std::string_view expected) const {
 }
 
 void Table::fail_type(std::string_view key, std::string_view expected) const {
-  fail(quoted(key) + ": " + std::string(expected) + ", got " +
-       std::string(type_name(*find(key))));
+  fail(quoted(key) + ": " + std::string(expected) + ", got " + std::string(type_name(*find(key))));
 }
 
 void Table::fail_missing(std::string_view key, std::string_view meaning) const {
@@ -347,10 +365,12 @@ std::string Table::text(std::string_view key, std::string_view meaning,
   return node.as_string()->get();
 }
 
-Vec3 Table::vec3(std::string_view key, std::string_view meaning, std::optional<Vec3> fallback) const {
+Vec3 Table::vec3(std::string_view key, std::string_view meaning,
+                 std::optional<Vec3> fallback) const {
   check_declared(key);
   if (!has(key) && fallback) return *fallback;
-  const std::string expected = "expected an array of 3 numbers [x, y, z] (" + std::string(meaning) + ")";
+  const std::string expected =
+      "expected an array of 3 numbers [x, y, z] (" + std::string(meaning) + ")";
   const toml::node& node = require(key, "an array [x, y, z] (" + std::string(meaning) + ")");
   const toml::array* arr = node.as_array();
   if (!arr) fail_type(key, expected);
@@ -363,10 +383,9 @@ Vec3 Table::vec3(std::string_view key, std::string_view meaning, std::optional<V
     if (!e.is_number())
       fail_value(key, expected + ", got " + std::string(type_name(e)) + " as element " +
                           std::to_string(i));
-    v[static_cast<Eigen::Index>(i)] = e.is_integer() ? static_cast<double>(e.as_integer()->get())
-                                                     : e.as_floating_point()->get();
-    if (!std::isfinite(v[static_cast<Eigen::Index>(i)]))
-      fail_value(key, expected + ", all finite");
+    v[static_cast<Eigen::Index>(i)] =
+        e.is_integer() ? static_cast<double>(e.as_integer()->get()) : e.as_floating_point()->get();
+    if (!std::isfinite(v[static_cast<Eigen::Index>(i)])) fail_value(key, expected + ", all finite");
   }
   return v;
 }
@@ -389,7 +408,8 @@ std::vector<Table> Table::tables(std::string_view key) const {
     fail_type(key, "expected an array of tables, written [[" + key_path(key) + "]]");
   std::vector<Table> out;
   for (std::size_t i = 0; i < arr->size(); ++i)
-    out.emplace_back(*ctx_, *arr->get(i)->as_table(), key_path(key) + "[" + std::to_string(i) + "]");
+    out.emplace_back(*ctx_, *arr->get(i)->as_table(),
+                     key_path(key) + "[" + std::to_string(i) + "]");
   return out;
 }
 

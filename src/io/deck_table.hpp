@@ -10,10 +10,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <toml++/toml.h>
 #include <type_traits>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace segdem::deck {
 
@@ -74,12 +73,18 @@ struct Bounds {
   std::string_view meaning;
   bool allow_infinite = false;
 };
-inline Bounds positive(std::string_view meaning) { return {0, true, kInf, false, meaning}; }
-inline Bounds non_negative(std::string_view meaning) { return {0, false, kInf, false, meaning}; }
+inline Bounds positive(std::string_view meaning) {
+  return {0, true, kInf, false, meaning};
+}
+inline Bounds non_negative(std::string_view meaning) {
+  return {0, false, kInf, false, meaning};
+}
 inline Bounds closed(double lo, double hi, std::string_view meaning) {
   return {lo, false, hi, false, meaning};
 }
-inline Bounds any_finite(std::string_view meaning) { return {-kInf, false, kInf, false, meaning}; }
+inline Bounds any_finite(std::string_view meaning) {
+  return {-kInf, false, kInf, false, meaning};
+}
 
 struct IntBounds {
   std::int64_t lo = std::numeric_limits<std::int64_t>::min();

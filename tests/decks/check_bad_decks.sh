@@ -9,7 +9,11 @@ if [ $# -ne 2 ]; then
   echo "usage: $0 <segdem executable> <folder of bad decks>" >&2
   exit 64
 fi
-segdem=$1
+case $1 in
+  /*) segdem=$1 ;;
+  */*) segdem=$(pwd)/$1 ;; # relative path: the runs happen in a scratch directory
+  *) segdem=$1 ;;          # a name found on PATH
+esac
 decks=$(cd "$2" && pwd) || exit 1
 
 scratch=$(mktemp -d) || exit 1

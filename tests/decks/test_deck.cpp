@@ -4,10 +4,9 @@
 #include "segdem/io/deck.hpp"
 #include "segdem/materials.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
+#include <gtest/gtest.h>
 #include <limits>
 #include <set>
 #include <string>
@@ -18,8 +17,12 @@ namespace {
 
 const std::string kDeckDir = SEGDEM_DECK_TEST_DIR;
 
-std::string good(const std::string& name) { return kDeckDir + "/good/" + name; }
-std::string bad(const std::string& name) { return kDeckDir + "/bad/" + name; }
+std::string good(const std::string& name) {
+  return kDeckDir + "/good/" + name;
+}
+std::string bad(const std::string& name) {
+  return kDeckDir + "/bad/" + name;
+}
 
 // The message of the DeckError that reading the deck throws ("" if it does not throw).
 std::string deck_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
@@ -107,6 +110,8 @@ TEST(GoodDeck, HopperGivesItsValuesAndTheDefaults) {
   EXPECT_EQ(s.output.progress_interval, 10.0);
   EXPECT_TRUE(s.output.final_state);
   EXPECT_EQ(s.output.snapshot_interval, 0.0);
+  EXPECT_EQ(s.checkpoint.interval, 0.0);
+  EXPECT_EQ(s.checkpoint.wall_interval, 0.0);
   EXPECT_TRUE(s.warnings.empty());
   EXPECT_EQ(s.source_path, good("hopper.toml"));
 }
@@ -184,6 +189,8 @@ TEST(GoodDeck, BedGivesEveryKeyWrittenAwayFromItsDefault) {
   EXPECT_EQ(s.output.progress_interval, 30.0);
   EXPECT_FALSE(s.output.final_state);
   EXPECT_EQ(s.output.snapshot_interval, 0.05);
+  EXPECT_EQ(s.checkpoint.interval, 0.5);
+  EXPECT_EQ(s.checkpoint.wall_interval, 600.0);
 }
 
 TEST(GoodDeck, RunNameDefaultsToTheFileStem) {
@@ -225,14 +232,14 @@ std::vector<BadCase> bad_cases() {
                         "(did you mean 'contact.mu_pp'?)"}),
       file("unknown_section",
            {"unknown_section.toml:22:2:", "unknown key 'contct'", "did you mean 'contact'?"}),
-      file("key_outside_section", {"key_outside_section.toml:2:1:", "unknown key 'seed'",
-                                   "did you mean 'run.seed'?"}),
+      file("key_outside_section",
+           {"key_outside_section.toml:2:1:", "unknown key 'seed'", "did you mean 'run.seed'?"}),
       file("wrong_type", {"wrong_type.toml:8:12:", "species[0].diameter = \"2mm\"",
                           "expected a number, diameter > 0", "got a string"}),
       file("wrong_type_bool", {"wrong_type_bool.toml:43:18:", "time.allow_large_dt = \"yes\"",
                                "expected true or false", "got a string"}),
-      file("negative_diameter", {"negative_diameter.toml:16:12:",
-                                 "species[1].diameter = -0.005", "expected diameter > 0"}),
+      file("negative_diameter", {"negative_diameter.toml:16:12:", "species[1].diameter = -0.005",
+                                 "expected diameter > 0"}),
       file("feed_fraction_above_one",
            {"feed_fraction_above_one.toml:12:17:", "species[0].feed_fraction = 1.5",
             "expected 0 <= feed_fraction <= 1"}),
@@ -248,24 +255,23 @@ std::vector<BadCase> bad_cases() {
                               "expected dt <= 0.5 t_R(min)", "time.allow_large_dt = true"}),
       file("dt_bad_string", {"dt_bad_string.toml:42:6:", "time.dt = \"fast\"",
                              "expected a time step in s (> 0) or \"auto\""}),
-      file("unknown_contact_model", {"unknown_contact_model.toml:23:10:",
-                                     "contact.normal = \"hooke\"",
-                                     "expected one of \"hertz_damped\" or \"hertz\""}),
+      file("unknown_contact_model",
+           {"unknown_contact_model.toml:23:10:", "contact.normal = \"hooke\"",
+            "expected one of \"hertz_damped\" or \"hertz\""}),
       file("unknown_wall_type", {"unknown_wall_type.toml:27:8:", "wall[0].type = \"sphere\"",
                                  "expected one of \"plane\", \"cone\" or \"cylinder\""}),
       file("wrong_wall_key", {"wrong_wall_key.toml:30:1:",
                               "unknown key 'wall[0].radius' for a cone wall", "top_radius"}),
-      file("cone_radii", {"cone_radii.toml:30:14:", "wall[0].top_radius = 0.004",
-                          "expected top_radius > 0.005"}),
-      file("zero_normal", {"zero_normal.toml:37:10:", "wall[1].normal = [0, 0, 0]",
-                           "expected a non-zero vector"}),
+      file("cone_radii",
+           {"cone_radii.toml:30:14:", "wall[0].top_radius = 0.004", "expected top_radius > 0.005"}),
+      file("zero_normal",
+           {"zero_normal.toml:37:10:", "wall[1].normal = [0, 0, 0]", "expected a non-zero vector"}),
       file("feed_outside_domain",
            {"feed_outside_domain.toml:35:10:", "feed.center = [0.0, 0.0, 0.29]",
             "spans z = 0.29 .. 0.31 m", "expected the feed insertion region inside [domain]"}),
-      file("feed_not_enclosed",
-           {"feed_not_enclosed.toml:35:10:", "feed.center = [0.055, 0.0, 0.2]",
-            "0.055 m from the axis of cone wall 'hopper'", "radius 0.05 m",
-            "expected the feed centre over the opening"}),
+      file("feed_not_enclosed", {"feed_not_enclosed.toml:35:10:", "feed.center = [0.055, 0.0, 0.2]",
+                                 "0.055 m from the axis of cone wall 'hopper'", "radius 0.05 m",
+                                 "expected the feed centre over the opening"}),
       file("unknown_particle_species",
            {"unknown_particle_species.toml:45:11:", "particle[0].species = \"medium\"",
             "unknown species", "expected one of \"small\" or \"large\""}),
@@ -279,16 +285,16 @@ std::vector<BadCase> bad_cases() {
       file("cell_size_small", {"cell_size_small.toml:45:13:", "neighbor.cell_size = 0.005",
                                "expected cell_size >= largest diameter + skin", "0.0055 m"}),
       file("skin_zero", {"skin_zero.toml:45:8:", "neighbor.skin = 0.0", "expected skin > 0"}),
-      file("feed_no_target", {"feed_no_target.toml:33:1:", "[feed]",
-                              "expected feed.target_count > 0 or feed.target_mass > 0",
-                              "got neither"}),
-      file("negative_mass_rate", {"negative_mass_rate.toml:38:13:", "feed.mass_rate = -0.01",
-                                  "expected mass_rate > 0"}),
-      file("pack_outside_domain", {"pack_outside_domain.toml:47:6:",
-                                   "pack.hi = [0.04, 0.04, 0.35]", "spans z = 0.1 .. 0.35 m",
-                                   "expected the pack box inside [domain]"}),
-      file("syntax_error", {"syntax_error.toml:4:1:", "TOML syntax error",
-                            "expected comma or closing ']'"}),
+      file("feed_no_target",
+           {"feed_no_target.toml:33:1:", "[feed]",
+            "expected feed.target_count > 0 or feed.target_mass > 0", "got neither"}),
+      file("negative_mass_rate",
+           {"negative_mass_rate.toml:38:13:", "feed.mass_rate = -0.01", "expected mass_rate > 0"}),
+      file("pack_outside_domain",
+           {"pack_outside_domain.toml:47:6:", "pack.hi = [0.04, 0.04, 0.35]",
+            "spans z = 0.1 .. 0.35 m", "expected the pack box inside [domain]"}),
+      file("syntax_error",
+           {"syntax_error.toml:4:1:", "TOML syntax error", "expected comma or closing ']'"}),
       set("set_unknown_key", "contact.mu_p=0.4",
           {"--set contact.mu_p=0.4: unknown key 'contact.mu_p' (did you mean 'contact.mu_pp'?)"}),
       set("set_bad_value", "contact.mu_pp=-0.4",
@@ -366,8 +372,8 @@ TEST(Overrides, LaterOverridesWin) {
 }
 
 TEST(Overrides, CanAddAnOptionalKeyOrSection) {
-  const Scene s = read_deck(good("hopper.toml"), {"neighbor.skin=0.001", "time.dt=auto",
-                                                  "time.rayleigh_fraction=0.1"});
+  const Scene s = read_deck(good("hopper.toml"),
+                            {"neighbor.skin=0.001", "time.dt=auto", "time.rayleigh_fraction=0.1"});
   EXPECT_EQ(s.neighbor.skin, 0.001);
   EXPECT_TRUE(s.time.dt_auto);
   EXPECT_EQ(s.time.dt, 0.1 * rayleigh_time(s.species[0]));
@@ -375,8 +381,8 @@ TEST(Overrides, CanAddAnOptionalKeyOrSection) {
 
 TEST(Overrides, AreValidatedAcrossSections) {
   // The cone's top radius below the feed's distance from the axis: caught by the enclosure check.
-  const std::string m = deck_error(good("hopper.toml"), {"feed.center=[0.09, 0, 0.3]",
-                                                         "wall[0].top_radius=0.05"});
+  const std::string m =
+      deck_error(good("hopper.toml"), {"feed.center=[0.09, 0, 0.3]", "wall[0].top_radius=0.05"});
   EXPECT_NE(m.find("--set feed.center=[0.09, 0, 0.3]: feed.center = [0.09, 0, 0.3]"),
             std::string::npos)
       << m;
@@ -520,6 +526,8 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.output.progress_interval, b.output.progress_interval);
   EXPECT_EQ(a.output.final_state, b.output.final_state);
   EXPECT_EQ(a.output.snapshot_interval, b.output.snapshot_interval);
+  EXPECT_EQ(a.checkpoint.interval, b.checkpoint.interval);
+  EXPECT_EQ(a.checkpoint.wall_interval, b.checkpoint.wall_interval);
   EXPECT_EQ(a.warnings.size(), b.warnings.size());
 }
 
@@ -556,7 +564,7 @@ TEST(DerivedReport, GivesTheNumbersOfTheBaseCase) {
   EXPECT_NE(r.find("dt / t_R(min)  0.2"), std::string::npos) << r;
   EXPECT_NE(r.find("small-large"), std::string::npos) << r;
   EXPECT_NE(r.find("large-wall"), std::string::npos) << r;
-  EXPECT_NE(r.find("0.0007143"), std::string::npos) << r; // R* of small-large, m
+  EXPECT_NE(r.find("0.0007143"), std::string::npos) << r;               // R* of small-large, m
   EXPECT_NE(r.find("impact speed  2.426 m/s"), std::string::npos) << r; // sqrt(2 g 0.3 m)
   EXPECT_NE(r.find("particle-steps"), std::string::npos) << r;
 }

@@ -165,11 +165,11 @@ TEST(SnapshotRoundTrip, FinalNameAppearsOnlyByRename) {
   EXPECT_EQ(both.load(), 0) << "the final file existed beside the .part file";
   EXPECT_TRUE(std::filesystem::exists(path));
   EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+  comm.barrier(); // every rank has looked before rank 0 removes the directory
   if (comm.is_root()) {
     std::printf("watcher saw the .part file alone %d times\n", part_only.load());
     std::filesystem::remove_all(dir);
   }
-  comm.barrier();
 }
 
 TEST(SnapshotRoundTrip, FailedWriteLeavesNoFinalFile) {

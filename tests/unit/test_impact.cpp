@@ -236,6 +236,36 @@ TEST(HertzImpact, SwappingParticleOrderIsBitwiseIdentical) {
   }
 }
 
+// The same with the full paper law (damped Hertz, Mindlin, rolling torque) in an oblique,
+// spinning L-S impact: the tangential history, both torques and the rolling torque must not
+// depend on which particle the pair calls i (positions, velocities and spins bit for bit).
+TEST(HertzImpact, SwappingParticleOrderIsBitwiseIdenticalFullLaw) {
+  const double dt = 1e-6;
+  auto run = [&](bool swap) {
+    Scene s = phys::box_scene(dt, Vec3(-0.02, -0.02, -0.02), Vec3(0.02, 0.02, 0.02));
+    std::vector<ParticleSpec> parts = {
+        scenes::particle(1, Vec3(-0.00251, 0, 0), Vec3(0.5, 0.2, 0), Vec3(0, 0, 30)),
+        scenes::particle(0, Vec3(0.00101, 0.0008, 0), Vec3(-0.5, -0.1, 0.05), Vec3(10, 0, -5))};
+    if (swap) std::swap(parts[0], parts[1]);
+    s.particles = parts;
+    Simulation sim(s, Comm());
+    sim.run_steps(400); // approach, an oblique contact of ~150 steps, separation
+    const Particles& p = sim.particles();
+    std::vector<Vec3> out;
+    for (ParticleId id : {swap ? 1 : 0, swap ? 0 : 1}) { // the large particle first
+      const std::size_t k = phys::find_id(p, id);
+      out.insert(out.end(), {p.x[k], p.v[k], p.omega[k]});
+    }
+    return out;
+  };
+  const std::vector<Vec3> a = run(false), b = run(true);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_GT((a[2] - Vec3(0, 0, 30)).norm(), 1.0) << "the contact must have changed the spin";
+  for (std::size_t k = 0; k < a.size(); ++k)
+    EXPECT_TRUE(phys::same_bits(a[k], b[k]))
+        << "entry " << k << ": " << a[k].transpose() << " vs " << b[k].transpose();
+}
+
 // The mirror image (x -> -x) of an impact is the mirror image of the impact, bit for bit.
 TEST(HertzImpact, MirroredImpactIsBitwiseMirrored) {
   for (const ImpactCase& c : kTable) {

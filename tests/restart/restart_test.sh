@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# End-to-end restart and crash tests through the real command line. Each case compares the
+# final state bit for bit with an uninterrupted run of the same deck (tests/restart/restart.toml).
+#
+#   restart_test.sh CASE SEGDEM MERGE DECK WORKDIR [NP_FIRST NP_SECOND]
+# CASE: exact (run half, resume to the end), stop_file, walltime, kill (SIGKILL mid-run, resume),
+#       deck_change (a changed physics key is refused and named).
+set -euo pipefail
+case_name=$1 segdem=$2 merge=$3 deck=$4 work=$5
+np_a=${6:-1} np_b=${7:-1}
+here=$(cd "$(dirname "$0")" && pwd)
+python=${SEGDEM_PYTHON:-/usr/bin/python3}
+mpiexec=${MPIEXEC:-mpiexec}
+full=0.08 half=0.04
+
+rm -rf "$work"
+mkdir -p "$work"
+run() { # run NP ARGS...
+  local np=$1
+  shift
+  "$mpiexec" -n "$np" --oversubscribe "$segdem" run "$deck" "$@"
+}
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+# The reference: one uninterrupted run on NP_FIRST ranks.
+run "$np_a" --out "$work/ref" >"$work/ref.log" 2>&1 || fail "reference run failed: $(tail -5 "$work/ref.log")"
+
+case "$case_name" in
+exact)
+  run "$np_a" --out "$work/split" --set time.duration=$half >"$work/a.log" 2>&1 || fail "first half failed"
+  [ -f "$work/split/checkpoint_a.h5" ] || fail "no checkpoint after the first half"
+  run "$np_b" --resume "$work/split" --set time.duration=$full >"$work/b.log" 2>&1 ||
+    fail "resume failed: $(tail -5 "$work/b.log")"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/split/final.h5"
+  # Every snapshot of the split run equals the uninterrupted one, none is duplicated or missing.
+  ref_snaps=$(cd "$work/ref" && ls snap_*.h5)
+  split_snaps=$(cd "$work/split" && ls snap_*.h5)
+  [ "$ref_snaps" = "$split_snaps" ] || fail "snapshot sets differ: $ref_snaps vs $split_snaps"
+  for s in $ref_snaps; do "$python" "$here/compare_states.py" "$work/ref/$s" "$work/split/$s" >/dev/null ||
+    fail "snapshot $s differs"; done
+  ;;
+stop_file)
+  mkdir -p "$work/stopped"
+  touch "$work/stopped/STOP"
+  run "$np_a" --out "$work/stopped" --overwrite >"$work/a.log" 2>&1 || fail "stopped run exited non-zero"
+  grep -q "STOP file" "$work/a.log" || fail "the run did not say it stopped for the STOP file"
+  [ ! -f "$work/stopped/final.h5" ] || fail "a stopped run must not write final.h5"
+  rm "$work/stopped/STOP"
+  run "$np_b" --resume "$work/stopped" >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/stopped/final.h5"
+  ;;
+walltime)
+  run "$np_a" --out "$work/budget" --walltime 0.05s >"$work/a.log" 2>&1 || fail "budgeted run exited non-zero"
+  grep -q "walltime" "$work/a.log" || fail "the run did not say the walltime budget stopped it"
+  run "$np_b" --resume "$work/budget" >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/budget/final.h5"
+  ;;
+kill)
+  # Checkpoint every 0.01 s; SIGKILL the whole run once a few snapshots exist.
+  setsid "$mpiexec" -n "$np_a" --oversubscribe "$segdem" run "$deck" --out "$work/killed" \
+    --set checkpoint.interval=0.01 >"$work/a.log" 2>&1 &
+  leader=$!
+  for _ in $(seq 1 600); do
+    [ -f "$work/killed/snap_000004.h5" ] && break
+    sleep 0.05
+  done
+  kill -KILL -- "-$leader" 2>/dev/null || true
+  wait "$leader" 2>/dev/null || true
+  [ -f "$work/killed/snap_000004.h5" ] || fail "the run never got to snapshot 4: $(tail -5 "$work/a.log")"
+  [ ! -f "$work/killed/final.h5" ] || fail "the run finished before it was killed; nothing was tested"
+  # Nothing already written is damaged: every complete snapshot and checkpoint reads.
+  for s in "$work"/killed/snap_*.h5 "$work"/killed/checkpoint_?.h5; do
+    [ -f "$s" ] || continue
+    "$python" -c "import h5py,sys; h5py.File(sys.argv[1],'r').close()" "$s" || fail "$s is damaged"
+  done
+  run "$np_b" --resume "$work/killed" >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/killed/final.h5"
+  # A half-written snapshot is named by the merge tool, and --skip-bad goes on without it.
+  cp "$work/killed/snap_000002.h5" "$work/killed/snap_000002.full"
+  head -c 3000 "$work/killed/snap_000002.full" >"$work/killed/snap_000002.h5"
+  if "$merge" "$work/killed" -o "$work/merged.h5" >"$work/m.log" 2>&1; then fail "merge accepted a truncated snapshot"; fi
+  grep -q "snap_000002.h5" "$work/m.log" || fail "merge did not name the truncated file: $(cat "$work/m.log")"
+  "$merge" "$work/killed" -o "$work/merged.h5" --skip-bad >"$work/m2.log" 2>&1 || fail "merge --skip-bad failed"
+  ;;
+deck_change)
+  run "$np_a" --out "$work/changed" --set time.duration=$half >"$work/a.log" 2>&1 || fail "first half failed"
+  if run "$np_b" --resume "$work/changed" --set contact.mu_pp=0.4 >"$work/b.log" 2>&1; then
+    fail "a resume with a changed friction coefficient was accepted"
+  fi
+  grep -q "contact.mu_pp: 0.6 in the checkpoint, 0.4 in the deck" "$work/b.log" ||
+    fail "the refusal does not name the change: $(cat "$work/b.log")"
+  run "$np_b" --resume "$work/changed" --set contact.mu_pp=0.4 --allow-deck-change contact.mu_pp \
+    >"$work/c.log" 2>&1 || fail "an explicitly allowed change was refused: $(tail -3 "$work/c.log")"
+  ;;
+*)
+  fail "unknown case $case_name"
+  ;;
+esac
+echo "PASS: $case_name ($np_a -> $np_b ranks)"
