@@ -1,5 +1,6 @@
 // derived_report: the numbers `segdem check` prints so a deck can be judged before it runs.
 // Every material number comes from MaterialTable; this file only arranges and estimates.
+#include "deck_internal.hpp"
 #include "segdem/io/deck.hpp"
 #include "segdem/materials.hpp"
 
@@ -105,20 +106,15 @@ std::string pair_section(const Scene& s, const MaterialTable& m) {
          "\n";
 }
 
-std::size_t stiffest(const MaterialTable& m) {
-  int best = 0;
-  for (int a = 1; a < m.n_species(); ++a)
-    if (m.species(a).rayleigh_time < m.species(best).rayleigh_time) best = a;
-  return static_cast<std::size_t>(best);
-}
-
 std::string time_section(const Scene& s, const MaterialTable& m) {
   const double t_r = m.min_rayleigh_time();
   const std::string how =
       s.time.dt_auto ? "auto: " + num(s.time.rayleigh_fraction) + " x t_R(min)" : "given";
   return "Time step\n" +
          columns({{"dt", num(s.time.dt) + " s", "(" + how + ")"},
-                  {"t_R(min)", num(t_r) + " s", "(species " + s.species[stiffest(m)].name + ")"},
+                  {"t_R(min)", num(t_r) + " s",
+                   "(species " +
+                       s.species[static_cast<std::size_t>(deck::stiffest_species(m))].name + ")"},
                   {"dt / t_R(min)", num(s.time.dt / t_r), ""},
                   {"duration", num(s.time.duration) + " s",
                    "(" + num(s.time.duration / s.time.dt) + " steps)"}});
@@ -239,14 +235,17 @@ std::vector<double> feed_counts(const Scene& s, std::vector<Row>& rows) {
   std::vector<double> by_count, by_mass;
   if (f.target_count > 0) by_count = split_count(s, static_cast<double>(f.target_count));
   if (f.target_mass > 0) by_mass = split_mass(s, f.target_mass);
+  const bool both = !by_count.empty() && !by_mass.empty();
+  const bool count_first = by_mass.empty() || (both && sum(by_count) <= sum(by_mass));
+  const std::string first = both ? " (reached first)" : "";
   if (!by_count.empty())
-    rows.push_back(count_row("feed (target_count)", by_count, "N_k ~ phi_k / d_k^3"));
+    rows.push_back(count_row("feed (target_count)", by_count,
+                             "N_k ~ phi_k / d_k^3" + (count_first ? first : "")));
   if (!by_mass.empty())
     rows.push_back(count_row("feed (target_mass)", by_mass,
-                             "from " + num(f.target_mass) + " kg of the feed mixture"));
-  if (by_count.empty()) return by_mass;
-  if (by_mass.empty()) return by_count;
-  return sum(by_count) <= sum(by_mass) ? by_count : by_mass;
+                             "from " + num(f.target_mass) + " kg of the feed mixture" +
+                                 (count_first ? "" : first)));
+  return count_first ? by_count : by_mass;
 }
 
 std::string count_section(const Scene& s, double& total) {

@@ -105,8 +105,9 @@ void read_contact(const Table& root, Scene& s) {
   ContactSpec& c = s.contact;
   c.normal = t.choice("normal", kNormalModels, NormalModel::HertzDamped);
   c.cn = t.real("cn", closed(0, 1, "normal damping, fraction of critical"), 0.3);
-  c.damping_root = static_cast<int>(t.integer("damping_root", {6, 8, "8 or 6"}, 8));
-  if (c.damping_root != 6 && c.damping_root != 8)
+  const std::int64_t damping_root = t.integer("damping_root", {.meaning = "8 or 6"}, 8);
+  c.damping_root = static_cast<int>(damping_root);
+  if (damping_root != 6 && damping_root != 8)
     t.fail_value("damping_root", "expected 8 or 6 (the constant under the square root of the "
                                  "damping term, physics.md 1.2)");
   c.clamp_normal = t.boolean("clamp_normal", true);
@@ -119,14 +120,6 @@ void read_contact(const Table& root, Scene& s) {
   c.friction_normal = t.choice("friction_normal", kFrictionNormals, FrictionNormal::Elastic);
   c.wall_material = t.choice("wall_material", kWallMaterials, WallMaterial::SameAsParticles);
   read_rolling(t, c);
-}
-
-// The species with the smallest Rayleigh time, which sets the time-step scale.
-int stiffest_species(const MaterialTable& m) {
-  int best = 0;
-  for (int a = 1; a < m.n_species(); ++a)
-    if (m.species(a).rayleigh_time < m.species(best).rayleigh_time) best = a;
-  return best;
 }
 
 // dt above 0.5 t_R(min) is an error unless allowed; above 0.2 t_R(min) a warning.
@@ -238,6 +231,13 @@ std::string read_text(const std::string& path) {
 } // namespace
 
 namespace deck {
+
+int stiffest_species(const MaterialTable& m) {
+  int best = 0;
+  for (int a = 1; a < m.n_species(); ++a)
+    if (m.species(a).rayleigh_time < m.species(best).rayleigh_time) best = a;
+  return best;
+}
 
 Scene build_scene(const Context& ctx, const toml::table& root_table) {
   Table root(ctx, root_table, "");

@@ -1,5 +1,6 @@
 #include "segdem/io/deck_diff.hpp"
 
+#include <charconv>
 #include <map>
 #include <sstream>
 #include <toml++/toml.h>
@@ -7,6 +8,25 @@
 namespace segdem {
 
 namespace {
+
+// Numbers in their shortest round-trip form (0.6, not 0.59999999999999998).
+std::string text_of(const toml::node& node) {
+  if (const auto* d = node.as_floating_point()) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, d->get());
+    return std::string(buf, r.ptr);
+  }
+  if (const toml::array* a = node.as_array()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + text_of(*a->get(i));
+    return s + "]";
+  }
+  std::ostringstream s;
+  node.visit([&](const auto& v) {
+    if constexpr (toml::is_value<decltype(v)>) s << v;
+  });
+  return s.str();
+}
 
 void flatten(const toml::node& node, const std::string& prefix,
              std::map<std::string, std::string>& out) {
@@ -22,14 +42,7 @@ void flatten(const toml::node& node, const std::string& prefix,
       return;
     }
   }
-  std::ostringstream s;
-  if (const toml::array* a = node.as_array())
-    s << *a;
-  else
-    node.visit([&](const auto& v) {
-      if constexpr (toml::is_value<decltype(v)>) s << v;
-    });
-  out[prefix] = s.str();
+  out[prefix] = text_of(node);
 }
 
 bool is_allowed(const std::string& key, const std::vector<std::string>& allowed) {

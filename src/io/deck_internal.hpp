@@ -2,6 +2,7 @@
 #pragma once
 
 #include "deck_table.hpp"
+#include "segdem/materials.hpp"
 
 #include <string>
 #include <toml++/toml.h>
@@ -20,5 +21,8 @@ Scene build_scene(const Context& ctx, const toml::table& root);
 // The deck with every default filled in, in a fixed key order, headed by comments naming the
 // source and the overrides. Parsing it again gives the same Scene.
 std::string resolved_toml(const Scene& scene, const Context& ctx);
+
+// The species with the smallest Rayleigh time, which sets the time-step scale.
+int stiffest_species(const MaterialTable& materials);
 
 } // namespace segdem::deck

@@ -34,6 +34,8 @@ def main():
         return 1
     for name in FIELDS:
         x, y = np.ascontiguousarray(a[name]), np.ascontiguousarray(b[name])
+        if x.shape[0] == 0:
+            continue
         same = x.view(np.uint8).reshape(x.shape[0], -1) == y.view(np.uint8).reshape(y.shape[0], -1)
         bad = np.where(~same.all(axis=1))[0]
         if bad.size:

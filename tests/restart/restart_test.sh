@@ -60,15 +60,19 @@ walltime)
   ;;
 kill)
   # Checkpoint every 0.01 s; SIGKILL the whole run once a few snapshots exist.
-  setsid "$mpiexec" -n "$np_a" --oversubscribe "$segdem" run "$deck" --out "$work/killed" \
+  "$mpiexec" -n "$np_a" --oversubscribe "$segdem" run "$deck" --out "$work/killed" \
     --set checkpoint.interval=0.01 >"$work/a.log" 2>&1 &
-  leader=$!
+  launcher=$!
   for _ in $(seq 1 600); do
     [ -f "$work/killed/snap_000004.h5" ] && break
     sleep 0.05
   done
-  kill -KILL -- "-$leader" 2>/dev/null || true
-  wait "$leader" 2>/dev/null || true
+  # SIGKILL the ranks (children of the launcher) and the launcher: nothing gets to clean up.
+  pkill -KILL -P "$launcher" 2>/dev/null || true
+  kill -KILL "$launcher" 2>/dev/null || true
+  wait "$launcher" 2>/dev/null || true
+  sleep 0.5
+  if pgrep -f -- "--out $work/killed" >/dev/null; then fail "the killed run is still running"; fi
   [ -f "$work/killed/snap_000004.h5" ] || fail "the run never got to snapshot 4: $(tail -5 "$work/a.log")"
   [ ! -f "$work/killed/final.h5" ] || fail "the run finished before it was killed; nothing was tested"
   # Nothing already written is damaged: every complete snapshot and checkpoint reads.
