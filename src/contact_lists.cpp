@@ -11,10 +11,10 @@ void PairList::resize(std::size_t n) {
   b.resize(n);
   type.resize(n);
   history.assign(n * static_cast<std::size_t>(history_stride), 0.0);
-  touching.assign(n, 0);
-  force_a.assign(n, Vec3::Zero());
-  torque_a.assign(n, Vec3::Zero());
-  torque_b.assign(n, Vec3::Zero());
+  slot.assign(n, -1);
+  force_a.clear();
+  torque_a.clear();
+  torque_b.clear();
 }
 
 } // namespace segdem

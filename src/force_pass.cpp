@@ -8,14 +8,15 @@ void gather_forces(Particles& p, const PairList& pairs, const GatherList& gather
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     int n = 0;
     for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
-      const auto k = static_cast<std::size_t>(gather.pair[s]);
-      if (!pairs.touching[k]) continue;
-      if (gather.is_a[s]) {
-        f += pairs.force_a[k];
-        t += pairs.torque_a[k];
+      const std::int32_t e = gather.entry[s];
+      const std::int32_t slot = pairs.slot[GatherList::pair_of(e)];
+      if (slot < 0) continue;
+      if (GatherList::is_a(e)) {
+        f += pairs.force_a[slot];
+        t += pairs.torque_a[slot];
       } else {
-        f -= pairs.force_a[k];
-        t += pairs.torque_b[k];
+        f -= pairs.force_a[slot];
+        t += pairs.torque_b[slot];
       }
       ++n;
     }

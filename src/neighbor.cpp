@@ -3,52 +3,70 @@
 #include "segdem/walls.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace segdem {
 
 namespace {
 
-// A dense block of cells covering every particle this rank holds, each with its particle list.
-struct LocalBins {
-  std::array<int, 3> lo{}, dims{};
-  std::vector<std::int32_t> head, next; // linked lists per cell
-  std::vector<std::array<int, 3>> cell; // cell coords of each particle
+// Search bins for the pair list, separate from the ownership cells: bins as small as the
+// smallest pair cutoff, one CSR list per species, and a stencil per species pair just wide
+// enough for that pair's cutoff. In a 2 mm / 5 mm mixture a small particle then checks ~40
+// candidates instead of the ~340 in the 27 ownership cells around it.
+struct SpeciesBins {
+  Vec3 origin = Vec3::Zero();
+  double inv_edge = 1;
+  std::array<int, 3> lo{}, dims{1, 1, 1};
+  int n_species = 0;
+  std::vector<std::array<int, 3>> bin; // bin coords of each particle
+  std::vector<std::int32_t> start;     // (species * n_bins + bin) -> first slot in `index`
+  std::vector<std::int32_t> index;     // particles grouped by (species, bin), ascending slot
+  std::vector<int> reach;              // bins to search, per (species_i, species_j)
 
-  LocalBins(const Particles& p, const CellGrid& grid) {
+  SpeciesBins(const Particles& p, int n_sp, double skin) : n_species(n_sp) {
+    std::vector<double> r(static_cast<std::size_t>(n_sp), 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      r[p.species[i]] = std::max(r[p.species[i]], p.radius[i]);
+    double r_min = std::numeric_limits<double>::infinity();
+    for (double v : r)
+      if (v > 0) r_min = std::min(r_min, v);
+    if (!std::isfinite(r_min)) r_min = 1;
+    const double edge = 2 * r_min + skin;
+    inv_edge = 1.0 / edge;
+    reach.resize(static_cast<std::size_t>(n_sp * n_sp));
+    for (int a = 0; a < n_sp; ++a)
+      for (int b = 0; b < n_sp; ++b)
+        reach[a * n_sp + b] = static_cast<int>(std::ceil((r[a] + r[b] + skin) * inv_edge));
     const std::size_t n = p.size();
-    cell.resize(n);
+    bin.resize(n);
     std::array<int, 3> hi{};
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::numeric_limits<int>::max();
-      hi[d] = std::numeric_limits<int>::min();
-    }
+    lo.fill(std::numeric_limits<int>::max());
+    hi.fill(std::numeric_limits<int>::min());
     for (std::size_t i = 0; i < n; ++i) {
-      cell[i] = grid.coords(p.x[i]);
       for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], cell[i][d]);
-        hi[d] = std::max(hi[d], cell[i][d]);
+        bin[i][d] = static_cast<int>(std::floor(p.x[i][d] * inv_edge));
+        lo[d] = std::min(lo[d], bin[i][d]);
+        hi[d] = std::max(hi[d], bin[i][d]);
       }
     }
     if (n == 0) lo = hi = {0, 0, 0};
     for (int d = 0; d < 3; ++d) dims[d] = hi[d] - lo[d] + 1;
-    head.assign(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], -1);
-    next.assign(n, -1);
-    // Insert in reverse so each list runs in ascending slot order.
-    for (std::size_t k = n; k-- > 0;) {
-      const auto slot = local(cell[k]);
-      next[k] = head[slot];
-      head[slot] = static_cast<std::int32_t>(k);
-    }
+    const std::size_t n_bins = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    start.assign(n_bins * n_sp + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[key(p.species[i], bin[i]) + 1];
+    for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+    index.resize(n);
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      index[fill[key(p.species[i], bin[i])]++] = static_cast<std::int32_t>(i);
   }
-  std::size_t local(const std::array<int, 3>& c) const {
-    return (static_cast<std::size_t>(c[2] - lo[2]) * dims[1] + (c[1] - lo[1])) * dims[0] +
+  std::size_t key(int species, const std::array<int, 3>& c) const {
+    const std::size_t n_bins = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    return species * n_bins +
+           (static_cast<std::size_t>(c[2] - lo[2]) * dims[1] + (c[1] - lo[1])) * dims[0] +
            (c[0] - lo[0]);
-  }
-  bool contains(const std::array<int, 3>& c) const {
-    for (int d = 0; d < 3; ++d)
-      if (c[d] < lo[d] || c[d] >= lo[d] + dims[d]) return false;
-    return true;
   }
 };
 
@@ -79,28 +97,38 @@ void sort_owned_by_cell(Particles& p, const CellGrid& grid) {
 
 void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int n_species,
                      PairList& pairs) {
-  const LocalBins bins(p, grid);
+  const SpeciesBins bins(p, n_species, skin);
   std::vector<std::int32_t> a, b;
+  a.reserve(8 * p.n_owned);
+  b.reserve(8 * p.n_owned);
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    const auto& c = bins.cell[i];
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::array<int, 3> nc{c[0] + dx, c[1] + dy, c[2] + dz};
-          if (!bins.contains(nc)) continue;
-          for (std::int32_t j = bins.head[bins.local(nc)]; j >= 0; j = bins.next[j]) {
-            const auto ju = static_cast<std::size_t>(j);
+    const auto& c = bins.bin[i];
+    for (int sj = 0; sj < n_species; ++sj) {
+      const int s = bins.reach[p.species[i] * n_species + sj];
+      std::array<int, 3> from{}, to{};
+      for (int d = 0; d < 3; ++d) {
+        from[d] = std::max(c[d] - s, bins.lo[d]);
+        to[d] = std::min(c[d] + s, bins.lo[d] + bins.dims[d] - 1);
+      }
+      for (int z = from[2]; z <= to[2]; ++z)
+        for (int y = from[1]; y <= to[1]; ++y) {
+          // One row of bins along x is contiguous in the CSR.
+          const std::size_t k0 = bins.key(sj, {from[0], y, z}), k1 = bins.key(sj, {to[0], y, z});
+          for (auto q = bins.start[k0]; q < bins.start[k1 + 1]; ++q) {
+            const auto ju = static_cast<std::size_t>(bins.index[q]);
             if (ju == i) continue;
             const bool j_owned = ju < p.n_owned;
             if (j_owned && p.id[ju] < p.id[i]) continue; // found from j's side
             const double cut = p.radius[i] + p.radius[ju] + skin;
             if ((p.x[i] - p.x[ju]).squaredNorm() >= cut * cut) continue;
             const bool i_first = p.id[i] < p.id[ju];
-            a.push_back(i_first ? static_cast<std::int32_t>(i) : j);
-            b.push_back(i_first ? j : static_cast<std::int32_t>(i));
+            a.push_back(i_first ? static_cast<std::int32_t>(i) : bins.index[q]);
+            b.push_back(i_first ? bins.index[q] : static_cast<std::int32_t>(i));
           }
         }
+    }
   }
+  (void)grid; // search bins follow the particle sizes, not the ownership cells
   pairs.resize(a.size());
   pairs.a = std::move(a);
   pairs.b = std::move(b);
@@ -136,39 +164,22 @@ void build_gather_list(const Particles& p, const PairList& pairs, GatherList& ga
     if (static_cast<std::size_t>(pairs.b[k]) < p.n_owned) ++gather.offset[pairs.b[k] + 1];
   }
   for (std::size_t i = 0; i < p.n_owned; ++i) gather.offset[i + 1] += gather.offset[i];
-  gather.pair.resize(static_cast<std::size_t>(gather.offset.back()));
-  gather.is_a.resize(gather.pair.size());
+  // (partner id, entry) per slot, then sorted within each particle: ascending partner id is
+  // the summation order of design.md 2.3.
+  std::vector<std::pair<ParticleId, std::int32_t>> tmp(
+      static_cast<std::size_t>(gather.offset.back()));
   std::vector<std::int32_t> fill(gather.offset.begin(), gather.offset.end() - 1);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    for (int side = 0; side < 2; ++side) {
-      const auto self = static_cast<std::size_t>(side == 0 ? pairs.a[k] : pairs.b[k]);
-      if (self >= p.n_owned) continue;
-      const std::int32_t slot = fill[self]++;
-      gather.pair[slot] = static_cast<std::int32_t>(k);
-      gather.is_a[slot] = side == 0 ? 1 : 0;
-    }
+    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
+    const auto pair2 = static_cast<std::int32_t>(2 * k);
+    if (ia < p.n_owned) tmp[fill[ia]++] = {p.id[ib], pair2 + 1};
+    if (ib < p.n_owned) tmp[fill[ib]++] = {p.id[ia], pair2};
   }
-  // Ascending partner id within each particle: the summation order of design.md 2.3.
-  struct Entry {
-    ParticleId partner;
-    std::int32_t pair;
-    std::int8_t is_a;
-  };
-  std::vector<Entry> tmp;
+  gather.entry.resize(tmp.size());
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    const auto begin = gather.offset[i], end = gather.offset[i + 1];
-    tmp.clear();
-    for (auto s = begin; s < end; ++s) {
-      const auto k = static_cast<std::size_t>(gather.pair[s]);
-      const ParticleId partner = gather.is_a[s] ? p.id[pairs.b[k]] : p.id[pairs.a[k]];
-      tmp.push_back(Entry{partner, gather.pair[s], gather.is_a[s]});
-    }
-    std::sort(tmp.begin(), tmp.end(),
-              [](const Entry& l, const Entry& r) { return l.partner < r.partner; });
-    for (std::size_t q = 0; q < tmp.size(); ++q) {
-      gather.pair[begin + static_cast<std::int32_t>(q)] = tmp[q].pair;
-      gather.is_a[begin + static_cast<std::int32_t>(q)] = tmp[q].is_a;
-    }
+    const auto begin = tmp.begin() + gather.offset[i], end = tmp.begin() + gather.offset[i + 1];
+    std::sort(begin, end); // partner ids are unique within a particle
+    for (auto it = begin; it != end; ++it) gather.entry[it - tmp.begin()] = it->second;
   }
 }
 
@@ -181,7 +192,7 @@ std::vector<HistoryRecord> collect_history(const Particles& p, const PairList& p
   std::vector<HistoryRecord> out;
   const int hs = pairs.history_stride;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!pairs.touching[k] || hs == 0) continue;
+    if (!pairs.touching(k) || hs == 0) continue;
     HistoryRecord rec{};
     std::copy_n(&pairs.history[k * hs], hs, rec.value);
     const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace segdem {
@@ -51,6 +52,7 @@ Simulation::Simulation(const Scene& scene, const Comm& comm)
     for (const NewParticle& n : initial)
       existing.push_back(Obstacle{n.x, materials_.species(n.species).radius});
     std::vector<NewParticle> packed = pack_particles(scene, materials_, existing, next_id_);
+    pack_shortfall_ = scene.pack.count - static_cast<std::int64_t>(packed.size());
     initial.insert(initial.end(), packed.begin(), packed.end());
   }
   insert(initial);
@@ -65,9 +67,20 @@ std::int64_t Simulation::steps_total() const {
   return static_cast<std::int64_t>(std::llround(scene_.time.duration / scene_.time.dt));
 }
 
-// Keeps the new particles whose cells this rank owns; every rank saw the same list.
+// Keeps the new particles whose cells this rank owns; every rank saw the same list. The
+// contact history is taken out of the lists first (they index particle slots, which change
+// here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::insert(const std::vector<NewParticle>& fresh) {
   const CellGrid& grid = dec_.grid();
+  if (!history_stashed_) {
+    stashed_records_ = collect_history(p_, pairs_, walls_);
+    history_stashed_ = true;
+  }
+  p_.drop_ghosts();
+  pairs_.clear();
+  walls_ = WallList{};
+  walls_.history_stride = pairs_.history_stride;
+  gather_ = GatherList{};
   for (const NewParticle& n : fresh) {
     const auto c = grid.coords(n.x);
     if (!grid.inside(c)) {
@@ -80,16 +93,8 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
     // A new particle touches nothing (placements never overlap), so its first half-kick
     // feels gravity alone.
     p_.f.back() = s.mass * scene_.gravity;
-    // Owned particles come first: move the new one in front of the ghosts.
-    const std::size_t last = p_.size() - 1;
-    if (last != p_.n_owned) {
-      std::vector<std::size_t> order(p_.size());
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::rotate(order.begin() + static_cast<long>(p_.n_owned), order.end() - 1, order.end());
-      p_.permute(order);
-    }
-    ++p_.n_owned;
   }
+  p_.n_owned = p_.size();
   expected_ += static_cast<std::int64_t>(fresh.size());
   rebuild_pending_ = true;
 }
@@ -130,8 +135,10 @@ void Simulation::kick() {
   }
 }
 
+// One collective every step, whatever this rank knows: a pending rebuild counts as an infinite
+// displacement, so no rank can skip the reduction the others enter.
 bool Simulation::rebuild_due() const {
-  double local = 0;
+  double local = rebuild_pending_ ? std::numeric_limits<double>::infinity() : 0.0;
   for (std::size_t i = 0; i < p_.n_owned; ++i)
     local = std::max(local, (p_.x[i] - p_.x_rebuild[i]).squaredNorm());
   const double half_skin = 0.5 * scene_.neighbor.skin;
@@ -139,21 +146,33 @@ bool Simulation::rebuild_due() const {
 }
 
 void Simulation::rebuild() {
-  std::vector<HistoryRecord> records = collect_history(p_, pairs_, walls_);
-  if (!restored_records_.empty()) records.swap(restored_records_);
-  restored_records_.clear();
-  p_.drop_ghosts();
-  check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
-  migrate(comm_, dec_, p_, records);
-  const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
-  if (n != expected_) {
-    throw LostParticleError("particle count " + std::to_string(n) + " differs from the " +
-                            std::to_string(expected_) + " inserted, at step " +
-                            std::to_string(step_));
+  std::vector<HistoryRecord> records;
+  {
+    ScopedPhase t(timers_, Phase::Migrate);
+    if (history_stashed_) {
+      records.swap(stashed_records_);
+      history_stashed_ = false;
+      stashed_records_.clear();
+    } else {
+      records = collect_history(p_, pairs_, walls_);
+    }
+    p_.drop_ghosts();
+    check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
+    migrate(comm_, dec_, p_, records);
+    const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
+    if (n != expected_) {
+      throw LostParticleError("particle count " + std::to_string(n) + " differs from the " +
+                              std::to_string(expected_) + " inserted, at step " +
+                              std::to_string(step_));
+    }
+    sort_owned_by_cell(p_, dec_.grid());
+    for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
   }
-  sort_owned_by_cell(p_, dec_.grid());
-  for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
-  halo_.rebuild(comm_, dec_, p_);
+  {
+    ScopedPhase t(timers_, Phase::GhostBuild);
+    halo_.rebuild(comm_, dec_, p_);
+  }
+  ScopedPhase t(timers_, Phase::Lists);
   build_pair_list(p_, dec_.grid(), scene_.neighbor.skin, materials_.n_species(), pairs_);
   build_wall_list(p_, scene_.walls, scene_.neighbor.skin, walls_);
   build_gather_list(p_, pairs_, gather_);
@@ -199,11 +218,9 @@ void Simulation::step() {
   bool rebuilt = false;
   {
     ScopedPhase t(timers_, Phase::Neighbor);
-    if (rebuild_pending_ || rebuild_due()) {
-      rebuild();
-      rebuilt = true;
-    }
+    rebuilt = rebuild_due();
   }
+  if (rebuilt) rebuild();
   if (!rebuilt) { // a rebuild brings fresh ghosts; otherwise refresh them
     ScopedPhase t(timers_, Phase::Halo);
     halo_.refresh(comm_, p_);
@@ -242,7 +259,7 @@ GlobalStats Simulation::stats() const {
 }
 
 std::vector<HistoryRecord> Simulation::history() const {
-  if (rebuild_pending_ && !restored_records_.empty()) return restored_records_;
+  if (history_stashed_) return stashed_records_;
   return collect_history(p_, pairs_, walls_);
 }
 
@@ -264,10 +281,11 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
   p_.n_owned = p_.size();
   std::vector<ParticleId> mine(p_.id.begin(), p_.id.end());
   std::sort(mine.begin(), mine.end());
-  restored_records_.clear();
+  stashed_records_.clear();
   for (const HistoryRecord& r : records)
-    if (std::binary_search(mine.begin(), mine.end(), r.owner)) restored_records_.push_back(r);
-  sort_records(restored_records_);
+    if (std::binary_search(mine.begin(), mine.end(), r.owner)) stashed_records_.push_back(r);
+  sort_records(stashed_records_);
+  history_stashed_ = true;
   pairs_.clear();
   walls_ = WallList{};
   walls_.history_stride = pairs_.history_stride;
@@ -285,11 +303,10 @@ std::size_t Simulation::memory_bytes() const {
                   bytes(p_.inertia) + bytes(p_.x) + bytes(p_.v) + bytes(p_.omega) + bytes(p_.f) +
                   bytes(p_.torque) + bytes(p_.x_rebuild) + bytes(p_.contacts);
   b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type) + bytes(pairs_.history) +
-       bytes(pairs_.touching) + bytes(pairs_.force_a) + bytes(pairs_.torque_a) +
-       bytes(pairs_.torque_b);
+       bytes(pairs_.slot) + bytes(pairs_.force_a) + bytes(pairs_.torque_a) + bytes(pairs_.torque_b);
   b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.history) +
        bytes(walls_.touching) + bytes(walls_.force) + bytes(walls_.torque) + bytes(walls_.offset);
-  b += bytes(gather_.offset) + bytes(gather_.pair) + bytes(gather_.is_a);
+  b += bytes(gather_.offset) + bytes(gather_.entry);
   return b;
 }
 

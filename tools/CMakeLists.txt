@@ -1,2 +1,3 @@
 # Post-processing tools.
 add_subdirectory(merge) # segdem-merge, bench-io
+add_subdirectory(bench)

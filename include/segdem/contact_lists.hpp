@@ -26,15 +26,17 @@ inline ParticleId wall_partner(int wall) {
   return -static_cast<ParticleId>(wall) - 1;
 }
 
-// Candidate pairs (a, b) with id[a] < id[b] and at least one of them owned.
+// Candidate pairs (a, b) with id[a] < id[b] and at least one of them owned. Only a few
+// candidates touch, so results are stored compactly: slot[k] indexes them (-1: not touching).
 struct PairList {
   std::vector<std::int32_t> a, b;
   std::vector<std::uint8_t> type; // species pair: species[a] * n_species + species[b]
   std::vector<double> history;    // history_stride doubles per pair
-  std::vector<std::uint8_t> touching;
-  std::vector<Vec3> force_a, torque_a, torque_b; // results of the last force pass
+  std::vector<std::int32_t> slot; // where pair k's result is, -1 when it does not touch
+  std::vector<Vec3> force_a, torque_a, torque_b; // results of the touching pairs, by slot
   int history_stride = 0;
   std::size_t size() const { return a.size(); }
+  bool touching(std::size_t k) const { return slot[k] >= 0; }
   void clear();
   void resize(std::size_t n);
 };
@@ -51,11 +53,13 @@ struct WallList {
   std::size_t size() const { return particle.size(); }
 };
 
-// For each owned particle, its pairs in ascending partner id; sign +1 when it is `a`.
+// For each owned particle, its pairs in ascending partner id. An entry is 2 * pair + side,
+// side 1 when the particle is the pair's `a` (it receives +F), 0 when it is `b` (-F).
 struct GatherList {
   std::vector<std::int32_t> offset; // n_owned + 1
-  std::vector<std::int32_t> pair;
-  std::vector<std::int8_t> is_a;
+  std::vector<std::int32_t> entry;
+  static std::int32_t pair_of(std::int32_t e) { return e >> 1; }
+  static bool is_a(std::int32_t e) { return (e & 1) != 0; }
 };
 
 } // namespace segdem

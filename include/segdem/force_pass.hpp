@@ -27,6 +27,9 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
                          PairList& pairs, double dt, ForceStats& stats) {
   constexpr int H = Law::kHistory;
   const int n_species = mat.n_species();
+  pairs.force_a.clear();
+  pairs.torque_a.clear();
+  pairs.torque_b.clear();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto a = static_cast<std::size_t>(pairs.a[k]), b = static_cast<std::size_t>(pairs.b[k]);
     const Vec3 d = p.x[b] - p.x[a];
@@ -34,7 +37,7 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
     const double dist2 = d.squaredNorm();
     double* hist = H > 0 ? &pairs.history[k * H] : nullptr;
     if (dist2 >= r_sum * r_sum) {
-      pairs.touching[k] = 0;
+      pairs.slot[k] = -1;
       for (int h = 0; h < H; ++h) hist[h] = 0.0; // history ends with the contact
       continue;
     }
@@ -49,10 +52,10 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
     kin.n_roll = std::max(1, std::max(p.contacts[a], p.contacts[b]));
     const PairConstants& c = mat.pair(pairs.type[k] / n_species, pairs.type[k] % n_species);
     const ContactResult r = law.evaluate(c, kin, hist, dt);
-    pairs.touching[k] = 1;
-    pairs.force_a[k] = r.force_i;
-    pairs.torque_a[k] = r.torque_i;
-    pairs.torque_b[k] = r.torque_j;
+    pairs.slot[k] = static_cast<std::int32_t>(pairs.force_a.size());
+    pairs.force_a.push_back(r.force_i);
+    pairs.torque_a.push_back(r.torque_i);
+    pairs.torque_b.push_back(r.torque_j);
     if (a < p.n_owned) ++stats.pair_contacts; // a cross-rank pair counts on its lower id's rank
     stats.max_overlap_ratio =
         std::max(stats.max_overlap_ratio, kin.delta / (2.0 * std::min(p.radius[a], p.radius[b])));

@@ -54,14 +54,15 @@ public:
   std::int64_t particles_expected() const { return expected_; }
   std::size_t memory_bytes() const; // this rank's particle and contact storage
   ParticleId next_id() const { return next_id_; }
+  // Particles the one-shot pack could not place (the box was full).
+  std::int64_t pack_shortfall() const { return pack_shortfall_; }
 
   // Contact history of the owned particles' touching contacts (for checkpoints).
   std::vector<HistoryRecord> history() const;
   // Replaces the state by a checkpointed one (every rank passes the whole global state and
   // keeps what its cells own). The next step rebuilds the lists from the records.
-  void restore(std::int64_t step, ParticleId next_id, std::int64_t expected,
-               const FeedState& feed, const Particles& all,
-               const std::vector<HistoryRecord>& records);
+  void restore(std::int64_t step, ParticleId next_id, std::int64_t expected, const FeedState& feed,
+               const Particles& all, const std::vector<HistoryRecord>& records);
 
 private:
   void insert(const std::vector<NewParticle>& fresh);
@@ -86,9 +87,12 @@ private:
   ParticleId next_id_ = 0;
   std::int64_t expected_ = 0; // particles that should exist globally
   std::int64_t step_ = 0;
+  std::int64_t pack_shortfall_ = 0;
   std::int64_t rebuilds_ = 0;
   bool rebuild_pending_ = true;
-  std::vector<HistoryRecord> restored_records_; // used by the first rebuild after restore()
+  // History taken out of the lists by insert() or restore(), put back by the next rebuild.
+  std::vector<HistoryRecord> stashed_records_;
+  bool history_stashed_ = false;
   double max_overlap_ratio_ = 0;
   std::int64_t pair_contacts_ = 0, wall_contacts_ = 0;
   PhaseTimers timers_;

@@ -6,11 +6,27 @@
 
 namespace segdem {
 
-enum class Phase { Feed, Integrate, Neighbor, Halo, PairForces, WallForces, Gather, Output, Count };
+// Neighbour = the rebuild decision; a rebuild is split into Migrate (history, loss checks,
+// migration, sort), GhostBuild (new halo) and Lists (pair, wall and gather lists, history).
+enum class Phase {
+  Feed,
+  Integrate,
+  Neighbor,
+  Migrate,
+  GhostBuild,
+  Lists,
+  Halo,
+  PairForces,
+  WallForces,
+  Gather,
+  Output,
+  Count
+};
 
 inline const char* phase_name(Phase p) {
-  constexpr const char* names[] = {"feed",        "integrate",   "neighbour", "halo",
-                                   "pair forces", "wall forces", "gather",    "output"};
+  constexpr const char* names[] = {"feed",        "integrate", "rebuild?",     "migrate",
+                                   "ghost build", "lists",     "halo refresh", "pair forces",
+                                   "wall forces", "gather",    "output"};
   return names[static_cast<int>(p)];
 }
 

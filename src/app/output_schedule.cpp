@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
+#include <sstream>
 
 namespace segdem {
 
@@ -34,8 +36,7 @@ SnapshotMeta snapshot_meta(const Simulation& sim) {
   m.observables.emplace_back("wall_contacts", static_cast<double>(g.wall_contacts));
   m.observables.emplace_back("max_overlap_ratio", g.max_overlap_ratio);
   const double mean = static_cast<double>(g.particles) / comm.size();
-  m.observables.emplace_back("imbalance",
-                             mean > 0 ? static_cast<double>(g.local_max) / mean : 1.0);
+  m.observables.emplace_back("imbalance", mean > 0 ? static_cast<double>(g.local_max) / mean : 1.0);
   return m;
 }
 
@@ -46,27 +47,47 @@ OutputSchedule::OutputSchedule(const Simulation& sim, std::string dir)
       checkpoint_wall_(sim.scene().checkpoint.wall_interval),
       last_wall_checkpoint_(std::chrono::steady_clock::now()) {}
 
-void OutputSchedule::resume_from(const CheckpointHeader& header,
-                                 const std::string& checkpoint_file) {
-  frames_.clear();
-  for (std::int64_t k = 0; k < header.snapshot_count; ++k) {
-    const std::string name = snapshot_file_name(k);
-    const SnapshotData d = read_snapshot((fs::path(dir_) / name).string(), SnapshotFields::Identity);
-    frames_.push_back(XdmfFrame{name, d.meta.time, static_cast<std::int64_t>(d.size())});
+void OutputSchedule::resume_from(const CheckpointHeader& header, const std::string& checkpoint_file,
+                                 const Comm& comm) {
+  // Rank 0 reads the headers of the earlier snapshots and tells the others (one reader, not N).
+  std::string listing;
+  if (comm.is_root()) {
+    for (std::int64_t k = 0; k < header.snapshot_count; ++k) {
+      const std::string name = snapshot_file_name(k);
+      try {
+        const SnapshotData d =
+            read_snapshot((fs::path(dir_) / name).string(), SnapshotFields::Header);
+        listing += name + " " + std::to_string(d.meta.time) + " " + std::to_string(d.n) + "\n";
+      } catch (const std::exception& e) {
+        std::cerr << "warning: earlier snapshot left out of particles.xdmf: " << e.what() << "\n";
+      }
+    }
   }
+  std::vector<char> buf(listing.begin(), listing.end());
+  comm.broadcast_bytes(buf, 0);
+  std::istringstream in(std::string(buf.begin(), buf.end()));
+  frames_.clear();
+  XdmfFrame f;
+  while (in >> f.h5_file >> f.time >> f.n) frames_.push_back(f);
+  // Later snapshots are numbered after all the earlier ones, present or not.
+  next_index_ = header.snapshot_count;
   // Write the next checkpoint into the other slot, so the one resumed from survives.
   next_slot_ = checkpoint_file == checkpoint_path(dir_, 0) ? 1 : 0;
   last_checkpoint_ = checkpoint_file;
+  resuming_ = true;
 }
 
 void OutputSchedule::snapshot(const Simulation& sim) {
-  const std::string name = snapshot_file_name(static_cast<std::int64_t>(frames_.size()));
+  const std::string name = snapshot_file_name(next_index_++);
   const std::string path = (fs::path(dir_) / name).string();
-  // A resumed run reproduces its earlier snapshots bit for bit: keep a complete one as it is.
+  // A resumed run reproduces the snapshots written after its checkpoint bit for bit: keep such
+  // a complete one as it is, if it was written with the same deck at the same step.
   bool keep = false;
-  if (sim.comm().is_root() && fs::exists(path)) {
+  if (resuming_ && sim.comm().is_root() && fs::exists(path)) {
     try {
-      keep = read_snapshot(path, SnapshotFields::Identity).meta.step == sim.step_index();
+      const SnapshotData d = read_snapshot(path, SnapshotFields::Header);
+      keep = d.meta.step == sim.step_index() &&
+             d.meta.deck_sha256 == sha256_hex(sim.scene().resolved_toml);
     } catch (const std::exception&) {
       keep = false;
     }
@@ -74,7 +95,8 @@ void OutputSchedule::snapshot(const Simulation& sim) {
   keep = sim.comm().any(keep);
   if (!keep) write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim));
   frames_.push_back(XdmfFrame{name, sim.time(), sim.particles_expected()});
-  if (sim.comm().is_root()) write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);
+  if (sim.comm().is_root())
+    write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);
 }
 
 double OutputSchedule::checkpoint(const Simulation& sim) {
@@ -85,7 +107,7 @@ double OutputSchedule::checkpoint(const Simulation& sim) {
   h.dt = sim.scene().time.dt;
   h.next_id = sim.next_id();
   h.expected = sim.particles_expected();
-  h.snapshot_count = static_cast<std::int64_t>(frames_.size());
+  h.snapshot_count = next_index_;
   h.n_ranks = sim.comm().size();
   h.deck_text = sim.scene().resolved_toml;
   h.deck_sha256 = sha256_hex(h.deck_text);
@@ -104,11 +126,11 @@ double OutputSchedule::after_step(const Simulation& sim) {
   if (snapshot_every_ > 0 && step % snapshot_every_ == 0) snapshot(sim);
   bool due = checkpoint_every_ > 0 && step % checkpoint_every_ == 0;
   if (!due && checkpoint_wall_ > 0 && step % 20 == 0) { // rank 0's clock decides, for all
-    int wall_due = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                 last_wall_checkpoint_)
-                               .count() >= checkpoint_wall_
-                       ? 1
-                       : 0;
+    int wall_due =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_wall_checkpoint_)
+                    .count() >= checkpoint_wall_
+            ? 1
+            : 0;
     MPI_Bcast(&wall_due, 1, MPI_INT, 0, sim.comm().raw());
     due = wall_due != 0;
   }

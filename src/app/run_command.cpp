@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 namespace segdem {
 
@@ -34,6 +35,17 @@ void agree(const Comm& comm, std::string problem) {
   if (!msg.empty()) throw UsageError(std::string(msg.begin(), msg.end()));
 }
 
+// With --overwrite the user asked to replace the old run: remove segdem's own files (snapshots,
+// checkpoints, the XDMF index, final states) so none of them can be taken for the new run's.
+void remove_run_outputs(const std::string& dir) {
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name.rfind("snap_", 0) == 0 || name.rfind("checkpoint_", 0) == 0 ||
+                      name.rfind("final", 0) == 0 || name == "particles.xdmf";
+    if (ours && entry.is_regular_file()) fs::remove(entry.path());
+  }
+}
+
 void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overwrite) {
   std::string problem;
   if (comm.is_root()) {
@@ -44,28 +56,48 @@ void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overw
                 ", or pass --overwrite to write into it";
     else if (!fs::create_directories(dir, ec) && ec)
       problem = "cannot create output directory '" + dir + "': " + ec.message();
+    else if (overwrite)
+      remove_run_outputs(dir);
   }
   agree(comm, problem);
 }
 
-// The newest checkpoint of dir that reads completely (falls back to the other slot).
-CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir,
-                                      std::string& path) {
-  std::string notes;
-  std::string problem;
+// The newest checkpoint of dir that reads completely (falls back to the other slot). Rank 0
+// chooses the file; every rank reads it and they agree that all reads succeeded.
+CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir, std::string& path) {
+  std::string notes, problem;
   if (comm.is_root() && !fs::is_directory(dir))
     problem = "--resume " + dir + ": no such run directory";
   agree(comm, problem);
-  path = newest_checkpoint(dir, notes);
-  for (int attempt = 0; attempt < 2 && !path.empty(); ++attempt) {
-    try {
-      return read_checkpoint(path);
-    } catch (const std::exception& e) {
-      notes += "cannot read " + path + ": " + e.what() + "\n";
+  std::vector<std::string> candidates;
+  if (comm.is_root()) {
+    const std::string newest = newest_checkpoint(dir, notes);
+    if (!newest.empty()) {
+      candidates.push_back(newest);
       const std::string other =
-          path == checkpoint_path(dir, 0) ? checkpoint_path(dir, 1) : checkpoint_path(dir, 0);
-      path = fs::exists(other) ? other : "";
+          newest == checkpoint_path(dir, 0) ? checkpoint_path(dir, 1) : checkpoint_path(dir, 0);
+      if (fs::exists(other)) candidates.push_back(other);
     }
+  }
+  std::string joined;
+  for (const std::string& c : candidates) joined += c + "\n";
+  std::vector<char> buf(joined.begin(), joined.end());
+  comm.broadcast_bytes(buf, 0);
+  std::istringstream in(std::string(buf.begin(), buf.end()));
+  for (std::string candidate; std::getline(in, candidate);) {
+    CheckpointData data;
+    std::string failure;
+    try {
+      data = read_checkpoint(candidate);
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    if (!comm.any(!failure.empty())) {
+      path = candidate;
+      return data;
+    }
+    notes +=
+        "cannot read " + candidate + (failure.empty() ? " on another rank" : ": " + failure) + "\n";
   }
   throw UsageError("--resume " + dir + ": no valid checkpoint (checkpoint_a.h5 / checkpoint_b.h5)" +
                    (notes.empty() ? std::string() : ":\n" + notes));
@@ -129,11 +161,15 @@ int run(const RunOptions& opt, const Comm& comm) {
   if (restart) {
     const CheckpointHeader& h = restart->header;
     sim.restore(h.step, h.next_id, h.expected, h.feed, restart->particles, restart->records);
-    output.resume_from(h, restart_path);
+    output.resume_from(h, restart_path, comm);
     restart.reset(); // free the global copy
   }
   if (comm.is_root()) {
     for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+    if (sim.pack_shortfall() > 0)
+      std::cerr << "warning: [pack] placed " << scene.pack.count - sim.pack_shortfall() << " of "
+                << scene.pack.count << " particles: the pack box is full at this density "
+                << "(enlarge pack.lo/pack.hi or raise pack.max_attempts)\n";
     print_header(sim, log);
     if (resuming) log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
     log << "resolved deck:\n" << scene.resolved_toml << "\n";
@@ -175,9 +211,9 @@ int run(const RunOptions& opt, const Comm& comm) {
                 : 0.0)
         << " bytes per particle\n";
     if (reason != StopReason::None)
-      log << "stopped at step " << sim.step_index() << " by " << describe(reason)
-          << "; checkpoint " << output.last_checkpoint() << "; continue with: segdem run "
-          << opt.deck << " --resume " << dir << "\n";
+      log << "stopped at step " << sim.step_index() << " by " << describe(reason) << "; checkpoint "
+          << output.last_checkpoint() << "; continue with: segdem run " << opt.deck << " --resume "
+          << dir << "\n";
     else
       log << "final state: " << (fs::path(dir) / "final.h5").string() << "\n";
   }

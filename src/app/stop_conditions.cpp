@@ -10,7 +10,9 @@ namespace segdem {
 
 namespace {
 volatile std::sig_atomic_t g_signalled = 0;
-extern "C" void on_stop_signal(int) { g_signalled = 1; }
+extern "C" void on_stop_signal(int) {
+  g_signalled = 1;
+}
 } // namespace
 
 const char* describe(StopReason r) {
@@ -43,7 +45,9 @@ double StopConditions::elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-void StopConditions::note_checkpoint_seconds(double s) { reserve_ = std::max(reserve_, s); }
+void StopConditions::note_checkpoint_seconds(double s) {
+  reserve_ = std::max(reserve_, s);
+}
 
 StopReason StopConditions::poll(const Comm& comm) {
   int code = g_signalled ? 1 : 0;
@@ -56,7 +60,7 @@ StopReason StopConditions::poll(const Comm& comm) {
   }
   int agreed = 0;
   MPI_Allreduce(&code, &agreed, 1, MPI_INT, MPI_MAX, comm.raw());
-  return agreed == 1 ? StopReason::Signal
+  return agreed == 1   ? StopReason::Signal
          : agreed == 2 ? StopReason::StopFile
          : agreed == 3 ? StopReason::Walltime
                        : StopReason::None;

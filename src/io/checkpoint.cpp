@@ -25,8 +25,8 @@ Rows rows(const Comm& comm, std::size_t local) {
 }
 
 template <class T>
-void write_column(const h5::Object& group, const std::string& name, hid_t file_type,
-                  hid_t mem_type, const Rows& r, hsize_t width, const T* data, hid_t dxpl) {
+void write_column(const h5::Object& group, const std::string& name, hid_t file_type, hid_t mem_type,
+                  const Rows& r, hsize_t width, const T* data, hid_t dxpl) {
   std::vector<hsize_t> dims{r.total};
   if (width > 1) dims.push_back(width);
   h5::Object ds = h5::create_dataset(group, name, file_type, dims);

@@ -10,6 +10,7 @@ target_include_directories(test_mpi_determinism PRIVATE ${PROJECT_SOURCE_DIR}/te
 set(SEGDEM_DETERMINISM_CASES
     "settled_bed:Determinism.SettledBed"
     "feed_through_cone:Determinism.FeedThroughCone"
+    "feed_onto_bed:Determinism.FeedOntoBed"
     "cell_boundaries:Determinism.CellBoundariesAndCorners"
     "all_in_one_cell:Determinism.AllInOneCell"
     "loss_error:LossError.FastParticleCrossesCells")

@@ -293,6 +293,35 @@ TEST(Determinism, FeedThroughCone) {
   }
 }
 
+// 2b. Feeding onto an existing bed: a packed bed settles, then the feed starts and its stream
+// lands on the bed while contacts cross the rank cut. Every insertion changes particle storage
+// on the ranks that receive new particles; fails if contact history is filed under the wrong
+// partner there (the cross-rank springs would then differ between the two ranks that compute
+// them), or if an event sees the bed differently on different rank counts.
+TEST(Determinism, FeedOntoBed) {
+  Scene s = hopper_scene("feed-onto-bed", 2e-5);
+  s.pack.enabled = true;
+  s.pack.count = 800;
+  s.pack.lo = Vec3(-0.045, -0.045, 0.0);
+  s.pack.hi = Vec3(0.045, 0.045, 0.05);
+  s.pack.max_attempts = 1000;
+  s.feed.enabled = true;
+  s.feed.shape = InletShape::Circle;
+  s.feed.center = Vec3(0, 0, 0.062);
+  s.feed.diameter = 0.04;
+  s.feed.region_height = 0.02;
+  s.feed.mass_rate = 0.05;
+  s.feed.velocity = Vec3(0, 0, -1.0);
+  s.feed.start_time = 0.08;
+  s.feed.interval = 0.002;
+  s.feed.target_count = 200;
+  s.feed.max_attempts = 50;
+  const LockstepResult r = run_lockstep(s, 9000, 500);
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_GT(r.particles, 800) << "the feed should have added particles to the bed";
+  if (world_size() > 1) EXPECT_GT(r.max_ghosts, 0) << "the bed must straddle a rank cut";
+}
+
 // 3. Particles centred exactly on cell faces and on cell corners where 4 (an edge) or 8 cells
 // meet, on and around the first rank cut, dropping onto a floor so they pile up across it. Half
 // of them start with no horizontal velocity, so they stay exactly on their vertical cell edges

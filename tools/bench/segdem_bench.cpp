@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
     const Comm comm;
     const Scene scene = read_deck(deck, sets);
     Simulation sim(scene, comm);
+    if (sim.pack_shortfall() > 0 && comm.is_root())
+      std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
+                   static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
+                   static_cast<long long>(scene.pack.count));
     const auto t0 = std::chrono::steady_clock::now();
     sim.run_steps(settle);
     const double settle_wall =
@@ -81,7 +85,8 @@ int main(int argc, char** argv) {
     const PhaseTimers before = sim.timers();
     const auto t1 = std::chrono::steady_clock::now();
     sim.run_steps(steps);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     report(sim, comm, before, wall, steps, "timed phase");
   } catch (const CLI::ParseError& e) {
     code = app.exit(e);

@@ -21,14 +21,15 @@ class OutputSchedule {
 public:
   OutputSchedule(const Simulation& sim, std::string dir);
   // For a resumed run: continue after the checkpoint `header` (read from `checkpoint_file`).
-  void resume_from(const CheckpointHeader& header, const std::string& checkpoint_file);
+  void resume_from(const CheckpointHeader& header, const std::string& checkpoint_file,
+                   const Comm& comm);
 
   // Called after every step (collective). Returns seconds spent writing.
   double after_step(const Simulation& sim);
   // Writes a checkpoint now (collective); returns its wall time in seconds.
   double checkpoint(const Simulation& sim);
   void snapshot(const Simulation& sim);
-  std::int64_t snapshots_written() const { return static_cast<std::int64_t>(frames_.size()); }
+  std::int64_t snapshots_written() const { return next_index_; }
   const std::string& last_checkpoint() const { return last_checkpoint_; }
 
 private:
@@ -38,6 +39,8 @@ private:
   double checkpoint_wall_ = 0;        // seconds; 0: none
   std::chrono::steady_clock::time_point last_wall_checkpoint_;
   int next_slot_ = 0;
+  std::int64_t next_index_ = 0; // the next snapshot's number
+  bool resuming_ = false;
   std::vector<XdmfFrame> frames_;
   std::string last_checkpoint_;
 };

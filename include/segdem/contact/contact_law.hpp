@@ -38,8 +38,8 @@ struct ContactLaw {
     r.force_i = -fn.total * k.n;
     const double friction_normal = options.friction_uses_clamped ? fn.total : fn.elastic;
     if constexpr (kTangential) {
-      const Vec3 f_t = Tangential::evaluate(c, k.n, k.u, k.delta, friction_normal, history, dt,
-                                            options.rescale_history);
+      const Vec3 f_t = Tangential::evaluate(c, k.n, k.u, k.delta, fn.elastic, friction_normal,
+                                            history, dt, options.rescale_history);
       r.force_i += f_t;
       const Vec3 nxf = k.n.cross(f_t); // T_i = r_i x F_t, T_j = r_j x (-F_t), r_j = -arm_j n
       r.torque_i = k.arm_i * nxf;

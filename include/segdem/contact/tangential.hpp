@@ -11,8 +11,8 @@ namespace segdem {
 
 struct TangentialOffPolicy {
   static constexpr int kHistory = 0;
-  static Vec3 evaluate(const PairConstants&, const Vec3&, const Vec3&, double, double, double*,
-                       double, bool) {
+  static Vec3 evaluate(const PairConstants&, const Vec3&, const Vec3&, double, double, double,
+                       double*, double, bool) {
     return Vec3::Zero();
   }
 };
@@ -20,9 +20,10 @@ struct TangentialOffPolicy {
 struct TangentialMindlinPolicy {
   static constexpr int kHistory = 3; // delta_t, the slip displacement of i relative to j
 
-  // Returns the tangential force on i. `cap_normal` is the normal force of the Coulomb limit.
+  // Returns the tangential force on i. `f_cap` is the normal force of the Coulomb limit (F_cn,
+  // or the clamped total by choice); the damping always uses the elastic F_cn (Table 1).
   static Vec3 evaluate(const PairConstants& c, const Vec3& n, const Vec3& u, double delta,
-                       double f_cn, double* history, double dt, bool rescale) {
+                       double f_cn, double f_cap, double* history, double dt, bool rescale) {
     Eigen::Map<Vec3> delta_t(history);
     // Rotate the stored displacement into the current tangent plane, then accumulate.
     const double old_len2 = delta_t.squaredNorm();
@@ -34,7 +35,7 @@ struct TangentialMindlinPolicy {
     const Vec3 u_t = u - u.dot(n) * n;
     delta_t += u_t * dt;
 
-    const double limit = c.mu * f_cn; // Coulomb force
+    const double limit = c.mu * f_cap; // Coulomb force
     const double dt_max = c.slip_ratio * delta;
     const double len = delta_t.norm();
     if (len == 0) return Vec3::Zero();
