@@ -230,7 +230,10 @@ void restore_history(const Particles& p, const std::vector<HistoryRecord>& recor
       const bool a_owned = ia < p.n_owned;
       const HistoryRecord* rec = a_owned ? find_record(records, p.id[ia], p.id[ib])
                                          : find_record(records, p.id[ib], p.id[ia]);
-      if (rec) std::copy_n(rec->value, hs, &pairs.history[k * hs]);
+      if (rec) {
+        std::copy_n(rec->value, hs, &pairs.history[k * hs]);
+        pairs.slot[k] = PairList::kRestored;
+      }
     }
   }
   const int ws = walls.history_stride;

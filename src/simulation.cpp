@@ -145,6 +145,33 @@ bool Simulation::rebuild_due() const {
   return comm_.max(local) > half_skin * half_skin; // one global decision, order-independent
 }
 
+// Called on every rank when the global count is off: names the ids owned twice or by nobody.
+std::string Simulation::ownership_report(std::int64_t n) const {
+  std::vector<ParticleId> ids(p_.id.begin(), p_.id.begin() + static_cast<long>(p_.n_owned));
+  std::vector<ParticleId> all = comm_.all_gather_v(ids);
+  std::sort(all.begin(), all.end());
+  std::string twice, none;
+  int shown_twice = 0, shown_none = 0;
+  ParticleId expect = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (k > 0 && all[k] == all[k - 1]) {
+      if (shown_twice++ < 10) twice += " " + std::to_string(all[k]);
+      continue;
+    }
+    for (; expect < all[k]; ++expect)
+      if (shown_none++ < 10) none += " " + std::to_string(expect);
+    expect = all[k] + 1;
+  }
+  for (; expect < next_id_; ++expect)
+    if (shown_none++ < 10) none += " " + std::to_string(expect);
+  std::string msg = "particle count " + std::to_string(n) + " differs from the " +
+                    std::to_string(expected_) + " inserted, at step " + std::to_string(step_);
+  if (!twice.empty()) msg += "; owned by two ranks:" + twice;
+  if (!none.empty()) msg += "; owned by no rank:" + none;
+  msg += " (a bug in migration or insertion: please report it with the deck)\n";
+  return comm_.is_root() ? msg : std::string();
+}
+
 void Simulation::rebuild() {
   std::vector<HistoryRecord> records;
   {
@@ -160,11 +187,7 @@ void Simulation::rebuild() {
     check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
     migrate(comm_, dec_, p_, records);
     const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
-    if (n != expected_) {
-      throw LostParticleError("particle count " + std::to_string(n) + " differs from the " +
-                              std::to_string(expected_) + " inserted, at step " +
-                              std::to_string(step_));
-    }
+    if (n != expected_) throw LostParticleError(ownership_report(n));
     sort_owned_by_cell(p_, dec_.grid());
     for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
   }

@@ -32,7 +32,10 @@ struct PairList {
   std::vector<std::int32_t> a, b;
   std::vector<std::uint8_t> type; // species pair: species[a] * n_species + species[b]
   std::vector<double> history;    // history_stride doubles per pair
-  std::vector<std::int32_t> slot; // where pair k's result is, -1 when it does not touch
+  // Where pair k's result is; kNoHistory when it does not touch and its history is zero,
+  // kRestored when it got history at the rebuild and the next pass has not looked at it yet.
+  static constexpr std::int32_t kNoHistory = -1, kRestored = -2;
+  std::vector<std::int32_t> slot;
   std::vector<Vec3> force_a, torque_a, torque_b; // results of the touching pairs, by slot
   int history_stride = 0;
   std::size_t size() const { return a.size(); }

@@ -37,8 +37,10 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
     const double dist2 = d.squaredNorm();
     double* hist = H > 0 ? &pairs.history[k * H] : nullptr;
     if (dist2 >= r_sum * r_sum) {
-      pairs.slot[k] = -1;
-      for (int h = 0; h < H; ++h) hist[h] = 0.0; // history ends with the contact
+      if (pairs.slot[k] != PairList::kNoHistory) { // the contact ended: so does its history
+        for (int h = 0; h < H; ++h) hist[h] = 0.0;
+        pairs.slot[k] = PairList::kNoHistory;
+      }
       continue;
     }
     const double dist = std::sqrt(dist2);

@@ -139,6 +139,7 @@ struct OutputSpec {
   double progress_interval = 0; // wall-clock seconds between progress lines
   bool final_state = true;
   double snapshot_interval = 0; // sim seconds; 0: no snapshots
+  bool snapshot_forces = false; // also write force and torque into snapshots
 };
 
 // When checkpoints are written besides the stop triggers (signal, STOP file, walltime, end).

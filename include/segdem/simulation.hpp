@@ -14,6 +14,7 @@
 #include "segdem/timers.hpp"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace segdem {
@@ -72,6 +73,7 @@ private:
   bool rebuild_due() const; // collective
   void rebuild();
   void compute_forces();
+  std::string ownership_report(std::int64_t n) const; // collective
 
   Scene scene_;
   Comm comm_;

@@ -93,7 +93,11 @@ void OutputSchedule::snapshot(const Simulation& sim) {
     }
   }
   keep = sim.comm().any(keep);
-  if (!keep) write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim));
+  if (!keep) {
+    SnapshotOptions opt;
+    opt.forces = sim.scene().output.snapshot_forces;
+    write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim), opt);
+  }
   frames_.push_back(XdmfFrame{name, sim.time(), sim.particles_expected()});
   if (sim.comm().is_root())
     write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);

@@ -131,6 +131,20 @@ void keep_previous_final(const std::string& path) {
   fs::rename(path, kept, ec);
 }
 
+// The feed region stays blocked (the heap reached the inlet, or the rate is more than the inlet
+// can take): say so once, while the run goes on.
+void warn_persistent_shortfall(const Simulation& sim, bool& warned) {
+  constexpr std::int64_t kEvents = 50;
+  const FeedState& f = sim.feed().state();
+  if (warned || f.consecutive_short < kEvents) return;
+  warned = true;
+  if (sim.comm().is_root())
+    std::cerr << "warning: the feed could not place all it owed for " << kEvents
+              << " events in a row (at t = " << sim.time() << " s, " << f.inserted
+              << " inserted): the insertion region is crowded or blocked; lower feed.mass_rate "
+                 "or enlarge the region\n";
+}
+
 void print_feed_report(const Simulation& sim, std::ostream& out) {
   const FeedState& f = sim.feed().state();
   out << "feed: " << f.events << " events, " << f.inserted << " particles inserted ("
@@ -180,6 +194,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   const std::int64_t n = sim.steps_total();
   if (!resuming && scene.output.snapshot_interval > 0) output.snapshot(sim); // the initial state
   StopReason reason = StopReason::None;
+  bool shortfall_warned = false;
   while (sim.step_index() < n) {
     sim.step();
     progress.maybe_print(sim);
@@ -187,6 +202,7 @@ int run(const RunOptions& opt, const Comm& comm) {
       ScopedPhase t(sim.timers(), Phase::Output);
       output.after_step(sim);
     }
+    warn_persistent_shortfall(sim, shortfall_warned);
     if (sim.step_index() % 10 == 0 && (reason = stop.poll(comm)) != StopReason::None) break;
   }
   progress.print_now(sim);

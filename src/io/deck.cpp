@@ -195,6 +195,7 @@ void read_output(const Table& root, Scene& s) {
   o.final_state = t.boolean("final_state", true);
   o.snapshot_interval =
       t.real("snapshot_interval", non_negative("simulated s between snapshots; 0: none"), 0.0);
+  o.snapshot_forces = t.boolean("snapshot_forces", false);
 }
 
 void read_checkpoint(const Table& root, Scene& s) {

@@ -201,6 +201,7 @@ void write_time(Writer& w, const Scene& s) {
   w.key("progress_interval", number(s.output.progress_interval));
   w.key("final_state", boolean(s.output.final_state));
   w.key("snapshot_interval", number(s.output.snapshot_interval));
+  w.key("snapshot_forces", boolean(s.output.snapshot_forces));
   w.section("[checkpoint]");
   w.key("interval", number(s.checkpoint.interval));
   w.key("wall_interval", number(s.checkpoint.wall_interval));

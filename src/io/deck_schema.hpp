@@ -56,7 +56,7 @@ inline constexpr std::string_view kTimeKeys[]{"dt", "rayleigh_fraction", "durati
                                               "allow_large_dt"};
 inline constexpr std::string_view kNeighborKeys[]{"skin", "cell_size"};
 inline constexpr std::string_view kOutputKeys[]{"progress_interval", "final_state",
-                                                "snapshot_interval"};
+                                                "snapshot_interval", "snapshot_forces"};
 inline constexpr std::string_view kCheckpointKeys[]{"interval", "wall_interval"};
 
 // A named value of an enumerated key.

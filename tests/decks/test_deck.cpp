@@ -110,6 +110,7 @@ TEST(GoodDeck, HopperGivesItsValuesAndTheDefaults) {
   EXPECT_EQ(s.output.progress_interval, 10.0);
   EXPECT_TRUE(s.output.final_state);
   EXPECT_EQ(s.output.snapshot_interval, 0.0);
+  EXPECT_FALSE(s.output.snapshot_forces);
   EXPECT_EQ(s.checkpoint.interval, 0.0);
   EXPECT_EQ(s.checkpoint.wall_interval, 0.0);
   EXPECT_TRUE(s.warnings.empty());
@@ -526,6 +527,7 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.output.progress_interval, b.output.progress_interval);
   EXPECT_EQ(a.output.final_state, b.output.final_state);
   EXPECT_EQ(a.output.snapshot_interval, b.output.snapshot_interval);
+  EXPECT_EQ(a.output.snapshot_forces, b.output.snapshot_forces);
   EXPECT_EQ(a.checkpoint.interval, b.checkpoint.interval);
   EXPECT_EQ(a.checkpoint.wall_interval, b.checkpoint.wall_interval);
   EXPECT_EQ(a.warnings.size(), b.warnings.size());

@@ -6,6 +6,8 @@ target_compile_options(segdem_merge_lib PRIVATE -Wall -Wextra -Wpedantic -Wno-un
 
 add_executable(segdem-merge main.cpp)
 target_link_libraries(segdem-merge PRIVATE segdem_merge_lib)
+# Next to build/segdem, where the README and tools/demo look for it.
+set_target_properties(segdem-merge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS segdem-merge RUNTIME DESTINATION bin)
 
 # Benchmark (not a test): writes synthetic snapshots collectively and times them; see

@@ -1,0 +1,6 @@
+# End-to-end runs of real decks through the command line.
+add_test(NAME e2e_demo_fill_np1
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_demo_e2e.sh $<TARGET_FILE:segdem>
+                 ${PROJECT_SOURCE_DIR}/decks/hopper-demo.toml ${CMAKE_CURRENT_BINARY_DIR}/demo)
+set_tests_properties(e2e_demo_fill_np1 PROPERTIES LABELS "e2e" TIMEOUT 900
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
