@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     if (*check) code = segdem::check_command(check_deck, check_sets);
     if (*run && run_opt.out_dir.empty() && run_opt.resume_dir.empty())
-      throw CLI::RequiredError("run needs --out DIR (a new run) or --resume DIR");
+      throw CLI::ValidationError("run",
+                                 "needs --out DIR (a new run) or --resume DIR (continue one)");
     if (*run) code = segdem::run_command(run_opt);
   } catch (const CLI::ParseError& e) {
     int rank = 0;

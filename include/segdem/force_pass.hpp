@@ -26,7 +26,6 @@ template <class Law>
 void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particles& p,
                          PairList& pairs, double dt, ForceStats& stats) {
   constexpr int H = Law::kHistory;
-  const int n_species = mat.n_species();
   pairs.force_a.clear();
   pairs.torque_a.clear();
   pairs.torque_b.clear();
@@ -52,7 +51,7 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
     kin.u = p.v[a] - p.v[b] + (kin.arm_i * p.omega[a] + kin.arm_j * p.omega[b]).cross(kin.n);
     kin.w_rel = p.omega[a] - p.omega[b];
     kin.n_roll = std::max(1, std::max(p.contacts[a], p.contacts[b]));
-    const PairConstants& c = mat.pair(pairs.type[k] / n_species, pairs.type[k] % n_species);
+    const PairConstants& c = mat.pair_type(pairs.type[k]);
     const ContactResult r = law.evaluate(c, kin, hist, dt);
     pairs.slot[k] = static_cast<std::int32_t>(pairs.force_a.size());
     pairs.force_a.push_back(r.force_i);

@@ -39,6 +39,8 @@ public:
   int n_species() const { return static_cast<int>(species_.size()); }
   const SpeciesConstants& species(int a) const { return species_[a]; }
   const PairConstants& pair(int a, int b) const { return pairs_[a * n_species() + b]; }
+  // The same, by the pair-type index a * n_species + b that the pair list stores.
+  const PairConstants& pair_type(int type) const { return pairs_[type]; }
   const PairConstants& wall(int a) const { return walls_[a]; }
   // Smallest Rayleigh time over the species: the time-step scale.
   double min_rayleigh_time() const;

@@ -1,6 +1,6 @@
 #include "segdem/app/output_schedule.hpp"
 
-#include "segdem/io/sha256.hpp"
+#include "segdem/io/deck_diff.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -26,7 +26,7 @@ SnapshotMeta snapshot_meta(const Simulation& sim) {
   m.time = sim.time();
   m.n_ranks = comm.size();
   m.deck_text = s.resolved_toml;
-  m.deck_sha256 = sha256_hex(s.resolved_toml);
+  m.deck_sha256 = physics_fingerprint(s.resolved_toml);
   for (const SpeciesSpec& sp : s.species) m.species_names.push_back(sp.name);
   m.box_lo = s.domain_lo;
   m.box_hi = s.domain_hi;
@@ -87,7 +87,7 @@ void OutputSchedule::snapshot(const Simulation& sim) {
     try {
       const SnapshotData d = read_snapshot(path, SnapshotFields::Header);
       keep = d.meta.step == sim.step_index() &&
-             d.meta.deck_sha256 == sha256_hex(sim.scene().resolved_toml);
+             d.meta.deck_sha256 == physics_fingerprint(sim.scene().resolved_toml);
     } catch (const std::exception&) {
       keep = false;
     }
@@ -114,7 +114,7 @@ double OutputSchedule::checkpoint(const Simulation& sim) {
   h.snapshot_count = next_index_;
   h.n_ranks = sim.comm().size();
   h.deck_text = sim.scene().resolved_toml;
-  h.deck_sha256 = sha256_hex(h.deck_text);
+  h.deck_sha256 = physics_fingerprint(h.deck_text);
   h.feed = sim.feed().state();
   const std::string path = checkpoint_path(dir_, next_slot_);
   write_checkpoint(sim.comm(), path, sim.particles(), sim.history(), h);

@@ -20,9 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Deck keys that may change on --resume without being named: they do not change the physics.
-const std::vector<std::string> kResumableKeys = {"time.duration", "output", "checkpoint"};
-
 // Thrown for a problem with the user's request (exit 2, no run).
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -104,7 +101,7 @@ CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir, 
 }
 
 void check_resumable(const CheckpointData& c, const Scene& scene, const RunOptions& opt) {
-  std::vector<std::string> allowed = kResumableKeys;
+  std::vector<std::string> allowed = kNonPhysicsKeys;
   allowed.insert(allowed.end(), opt.allow_deck_change.begin(), opt.allow_deck_change.end());
   const std::vector<std::string> diff =
       deck_differences(c.header.deck_text, scene.resolved_toml, allowed);

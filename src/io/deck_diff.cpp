@@ -1,5 +1,7 @@
 #include "segdem/io/deck_diff.hpp"
 
+#include "segdem/io/sha256.hpp"
+
 #include <charconv>
 #include <map>
 #include <sstream>
@@ -56,6 +58,17 @@ bool is_allowed(const std::string& key, const std::vector<std::string>& allowed)
 }
 
 } // namespace
+
+const std::vector<std::string> kNonPhysicsKeys = {"time.duration", "output", "checkpoint"};
+
+std::string physics_fingerprint(const std::string& resolved_toml) {
+  std::map<std::string, std::string> keys;
+  flatten(toml::parse(resolved_toml), "", keys);
+  std::string canonical;
+  for (const auto& [k, v] : keys)
+    if (!is_allowed(k, kNonPhysicsKeys)) canonical += k + "=" + v + "\n";
+  return sha256_hex(canonical);
+}
 
 std::vector<std::string> deck_differences(const std::string& checkpoint_toml,
                                           const std::string& deck_toml,

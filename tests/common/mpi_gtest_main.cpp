@@ -1,7 +1,28 @@
-// GoogleTest main for tests that build a Simulation: MPI is initialised around the tests, and
-// only rank 0 prints results.
+// GoogleTest main for every test that needs MPI (Simulations, MPI-IO snapshots).
+// Rank 0 prints the usual report; the other ranks print only their failures, tagged with the
+// rank. Every rank runs every test (writes are collective).
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <mpi.h>
+
+namespace {
+
+class RankFailurePrinter : public ::testing::EmptyTestEventListener {
+public:
+  explicit RankFailurePrinter(int rank) : rank_(rank) {}
+  void OnTestPartResult(const ::testing::TestPartResult& r) override {
+    if (!r.failed()) return;
+    const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::fprintf(stderr, "[rank %d] %s.%s: %s:%d: %s\n", rank_, t ? t->test_suite_name() : "?",
+                 t ? t->name() : "?", r.file_name() ? r.file_name() : "?", r.line_number(),
+                 r.summary());
+  }
+
+private:
+  int rank_;
+};
+
+} // namespace
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
@@ -11,10 +32,13 @@ int main(int argc, char** argv) {
   if (rank != 0) {
     auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
     delete listeners.Release(listeners.default_result_printer());
+    listeners.Append(new RankFailurePrinter(rank));
   }
-  const int result = RUN_ALL_TESTS();
-  int worst = result;
-  MPI_Allreduce(&result, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  int failed = RUN_ALL_TESTS();
+  // A failure on any rank fails the run on every rank.
+  int any = 0;
+  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (rank == 0 && any && !failed) std::fprintf(stderr, "a test failed on another rank\n");
   MPI_Finalize();
-  return worst;
+  return any;
 }

@@ -1,12 +1,11 @@
 # Tests of io/ (snapshots, XDMF, SHA-256) and tools/merge. Snapshot writes go through MPI-IO, so
-# the test executables use a GoogleTest main that initialises MPI (mpi_gtest_main.cpp).
-add_library(segdem_io_test_main STATIC mpi_gtest_main.cpp)
-target_link_libraries(segdem_io_test_main PUBLIC segdem_lib GTest::gtest)
+# the test executables use the shared GoogleTest main that initialises MPI
+# (tests/common/mpi_gtest_main.cpp, target segdem_mpi_gtest_main).
 
 # Serial (singleton MPI) gtest executable, one ctest case per TEST.
 function(segdem_io_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE segdem_io_test_main segdem_merge_lib)
+  target_link_libraries(${name} PRIVATE segdem_mpi_gtest_main segdem_merge_lib)
   target_compile_definitions(${name} PRIVATE SEGDEM_MERGE_EXE="$<TARGET_FILE:segdem-merge>")
   add_dependencies(${name} segdem-merge)
   gtest_discover_tests(${name} PROPERTIES LABELS "unit;io" TIMEOUT 300
@@ -19,7 +18,7 @@ segdem_io_test(test_io_merge test_merge.cpp)
 
 # The collective round trip at 1, 2 and 3 ranks (3: a split plus an empty rank).
 add_executable(test_io_snapshot_mpi test_snapshot_roundtrip.cpp)
-target_link_libraries(test_io_snapshot_mpi PRIVATE segdem_io_test_main)
+target_link_libraries(test_io_snapshot_mpi PRIVATE segdem_mpi_gtest_main)
 segdem_mpi_test(io_snapshot_np1 1 test_io_snapshot_mpi)
 segdem_mpi_test(io_snapshot_np2 2 test_io_snapshot_mpi)
 segdem_mpi_test(io_snapshot_np3 3 test_io_snapshot_mpi)

@@ -80,8 +80,14 @@ kill)
     [ -f "$s" ] || continue
     "$python" -c "import h5py,sys; h5py.File(sys.argv[1],'r').close()" "$s" || fail "$s is damaged"
   done
+  # A kill in the middle of a write leaves half-written .part files: plant some, as if the kill
+  # had hit a snapshot and a checkpoint being written. The complete files must win.
+  head -c 2000 "$work/killed/snap_000001.h5" >"$work/killed/snap_000099.h5.part"
+  head -c 2000 "$work/killed/snap_000001.h5" >"$work/killed/checkpoint_b.h5.part"
   run "$np_b" --resume "$work/killed" >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
   "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/killed/final.h5"
+  "$merge" "$work/killed" -o "$work/merged0.h5" >"$work/m0.log" 2>&1 || fail "merge of the resumed run failed: $(cat "$work/m0.log")"
+  grep -q "snap_000099.h5.part" "$work/m0.log" || fail "merge did not warn about the leftover .part file"
   # A half-written snapshot is named by the merge tool, and --skip-bad goes on without it.
   cp "$work/killed/snap_000002.h5" "$work/killed/snap_000002.full"
   head -c 3000 "$work/killed/snap_000002.full" >"$work/killed/snap_000002.h5"

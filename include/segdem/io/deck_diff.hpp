@@ -1,4 +1,5 @@
-// Differences between two resolved decks, key by key, for refusing a resume whose deck changed.
+// Comparing resolved decks: key-by-key differences (to refuse a resume whose physics changed)
+// and a fingerprint of the physics (to tell which snapshots belong to one run).
 #pragma once
 
 #include <string>
@@ -11,5 +12,13 @@ namespace segdem {
 std::vector<std::string> deck_differences(const std::string& checkpoint_toml,
                                           const std::string& deck_toml,
                                           const std::vector<std::string>& allowed);
+
+// Deck keys that may change on --resume: they do not change the physics.
+extern const std::vector<std::string> kNonPhysicsKeys; // time.duration, output, checkpoint
+
+// SHA-256 of the physics of a resolved deck: every key except kNonPhysicsKeys, comments and
+// layout ignored. Snapshots and checkpoints of one run (also across resumes with a new
+// duration or output interval) share it; stored as deck_sha256.
+std::string physics_fingerprint(const std::string& resolved_toml);
 
 } // namespace segdem
