@@ -93,10 +93,4 @@ double wall_clearance(const WallShape& wall, const Vec3& x) {
   return revolved_segment_clearance(y.bottom_center, y.axis, y.radius, y.radius, y.height, x);
 }
 
-double wall_min_z(const WallShape& wall) {
-  if (const auto* p = std::get_if<PlaneWall>(&wall)) return p->point.z();
-  if (const auto* c = std::get_if<ConeWall>(&wall)) return c->bottom_center.z();
-  return std::get<CylinderWall>(wall).bottom_center.z();
-}
-
 } // namespace segdem

@@ -22,7 +22,4 @@ std::optional<WallContact> wall_contact(const WallShape& wall, const Vec3& x, do
 // side, negative behind a face. Used to place particles (pack, feed) away from walls.
 double wall_clearance(const WallShape& wall, const Vec3& x);
 
-// Lowest and highest points (along z) that the wall reaches; for bounding checks.
-double wall_min_z(const WallShape& wall);
-
 } // namespace segdem

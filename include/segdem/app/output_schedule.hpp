@@ -29,7 +29,6 @@ public:
   // Writes a checkpoint now (collective); returns its wall time in seconds.
   double checkpoint(const Simulation& sim);
   void snapshot(const Simulation& sim);
-  std::int64_t snapshots_written() const { return next_index_; }
   const std::string& last_checkpoint() const { return last_checkpoint_; }
 
 private:
