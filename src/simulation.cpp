@@ -71,6 +71,7 @@ std::int64_t Simulation::steps_total() const {
 // contact history is taken out of the lists first (they index particle slots, which change
 // here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::insert(const std::vector<NewParticle>& fresh) {
+  if (fresh.empty()) return; // every rank saw the same empty list: nothing changes, no rebuild
   const CellGrid& grid = dec_.grid();
   if (!history_stashed_) {
     stashed_records_ = collect_history(p_, pairs_, walls_);

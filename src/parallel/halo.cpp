@@ -100,12 +100,15 @@ void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
   }
 }
 
-void Halo::refresh(const Comm& comm, Particles& p) const {
+void Halo::refresh(const Comm& comm, Particles& p) {
   if (ranks_.empty()) return;
   const int w = refresh_width(fields_);
-  std::vector<std::vector<double>> out(ranks_.size()), in(ranks_.size());
+  out_.resize(ranks_.size());
+  in_.resize(ranks_.size());
+  auto& out = out_;
+  auto& in = in_;
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
-    out[r].reserve(send_[r].size() * w);
+    out[r].clear();
     for (std::int32_t i : send_[r]) {
       for (int d = 0; d < 3; ++d) out[r].push_back(p.x[i][d]);
       if (fields_.velocity)

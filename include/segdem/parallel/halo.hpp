@@ -27,7 +27,7 @@ public:
   // Drops the old ghosts and receives the new ones (full particle data), building the plan.
   void rebuild(const Comm& comm, const Decomposition& decomposition, Particles& p);
   // Refreshes the ghosts' moving fields through the current plan.
-  void refresh(const Comm& comm, Particles& p) const;
+  void refresh(const Comm& comm, Particles& p);
 
   std::size_t ghosts_received() const;
   std::size_t copies_sent() const;
@@ -38,6 +38,7 @@ private:
   std::vector<std::vector<std::int32_t>> send_; // per neighbour: owned slots to copy
   std::vector<std::size_t> recv_count_;         // per neighbour: ghosts received
   GhostFields fields_;
+  std::vector<std::vector<double>> out_, in_; // refresh buffers, kept to avoid per-step allocation
 };
 
 } // namespace segdem
