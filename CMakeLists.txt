@@ -13,6 +13,15 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 option(SEGDEM_NATIVE "Tune for this CPU (-march=native); results stay rank-count independent" OFF)
 option(SEGDEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SEGDEM_BUILD_TESTS "Build the test suite" ON)
+# The 4-wide pair pass (AVX2) is compiled into one file and chosen at run time when the CPU
+# has AVX2; otherwise, or with -DSEGDEM_SIMD=OFF, the scalar pass runs. Both give bitwise the
+# same results.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set(SEGDEM_SIMD_DEFAULT ON)
+else()
+  set(SEGDEM_SIMD_DEFAULT OFF)
+endif()
+option(SEGDEM_SIMD "Build the AVX2 pair pass (x86-64)" ${SEGDEM_SIMD_DEFAULT})
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
 set(HDF5_PREFER_PARALLEL TRUE) # must precede find_package(HDF5)
@@ -46,7 +55,18 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/segdem/versi
 # Sources are globbed so that adding a file needs no edit of a shared list.
 file(GLOB_RECURSE SEGDEM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM SEGDEM_SOURCES ${PROJECT_SOURCE_DIR}/src/main.cpp)
+set(SEGDEM_SIMD4_SOURCE ${PROJECT_SOURCE_DIR}/src/simd/force_pass_simd4.cpp)
+list(REMOVE_ITEM SEGDEM_SOURCES ${SEGDEM_SIMD4_SOURCE})
+if(SEGDEM_SIMD)
+  list(APPEND SEGDEM_SOURCES ${SEGDEM_SIMD4_SOURCE})
+  # AVX2 for this one file only (no FMA: -ffp-contract=off applies, and -mavx2 does not enable
+  # it), so the rest of the binary runs on any x86-64 and can fall back to the scalar pass.
+  set_source_files_properties(${SEGDEM_SIMD4_SOURCE} PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma")
+endif()
 add_library(segdem_lib STATIC ${SEGDEM_SOURCES})
+if(SEGDEM_SIMD)
+  target_compile_definitions(segdem_lib PUBLIC SEGDEM_HAVE_SIMD4)
+endif()
 target_include_directories(segdem_lib PUBLIC ${PROJECT_SOURCE_DIR}/include
                                              ${PROJECT_BINARY_DIR}/generated)
 target_include_directories(segdem_lib SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})

@@ -1,29 +1,31 @@
 #include "segdem/force_pass.hpp"
 
+#include "segdem/contact/law_registry.hpp"
+
 namespace segdem {
 
-void gather_forces(Particles& p, const PairList& pairs, const GatherList& gather,
+void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
                    const WallList& walls, const Vec3& gravity) {
   for (std::size_t i = 0; i < p.n_owned; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     int n = 0;
     for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
-      const std::int32_t e = gather.entry[s];
-      const std::int32_t slot = pairs.slot[GatherList::pair_of(e)];
-      if (slot < 0) continue;
+      const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
+      const auto c = static_cast<std::size_t>(GatherList::touching_of(e));
       if (GatherList::is_a(e)) {
-        f += pairs.force_a[slot];
-        t += pairs.torque_a[slot];
+        f += touch.force_a[c];
+        t += touch.torque_a[c];
       } else {
-        f -= pairs.force_a[slot];
-        t += pairs.torque_b[slot];
+        f -= touch.force_a[c];
+        t += touch.torque_b[c];
       }
       ++n;
     }
     for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
-      if (!walls.touching[k]) continue;
-      f += walls.force[k];
-      t += walls.torque[k];
+      const std::int32_t c = walls.slot[static_cast<std::size_t>(k)];
+      if (c < 0) continue;
+      f += walls.force[static_cast<std::size_t>(c)];
+      t += walls.torque[static_cast<std::size_t>(c)];
       ++n;
     }
     f += p.mass[i] * gravity;
@@ -32,5 +34,33 @@ void gather_forces(Particles& p, const PairList& pairs, const GatherList& gather
     p.contacts[i] = n;
   }
 }
+
+const char* pair_kernel_name(PairKernel k) {
+  return k == PairKernel::Simd4 ? "simd4 (AVX2, 4 doubles)" : "scalar";
+}
+
+PairKernel choose_pair_kernel(bool prefer_simd, std::string& note) {
+  note.clear();
+  if (!prefer_simd) return PairKernel::Scalar;
+#ifdef SEGDEM_HAVE_SIMD4
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) return PairKernel::Simd4;
+  note = "this CPU has no AVX2: the scalar pair pass runs instead (bitwise the same results)";
+  return PairKernel::Scalar;
+#else
+  note = "this build has no SIMD pair pass (configured with -DSEGDEM_SIMD=OFF)";
+  return PairKernel::Scalar;
+#endif
+}
+
+void evaluate_pairs_scalar(const AnyContactLaw& law, PairPassData& d) {
+  std::visit([&](const auto& l) { evaluate_touching_pairs<double>(l, d); }, law);
+}
+
+#ifndef SEGDEM_HAVE_SIMD4
+void evaluate_pairs_simd4(const AnyContactLaw& law, PairPassData& d) {
+  evaluate_pairs_scalar(law, d); // never chosen: choose_pair_kernel says Scalar
+}
+#endif
 
 } // namespace segdem

@@ -70,29 +70,33 @@ struct SpeciesBins {
   }
 };
 
-bool record_less(const HistoryRecord& l, const HistoryRecord& r) {
-  return l.owner != r.owner ? l.owner < r.owner : l.partner < r.partner;
-}
-
-const HistoryRecord* find_record(const std::vector<HistoryRecord>& records, ParticleId owner,
-                                 ParticleId partner) {
-  HistoryRecord key{owner, partner, {}};
-  auto it = std::lower_bound(records.begin(), records.end(), key, record_less);
-  if (it == records.end() || it->owner != owner || it->partner != partner) return nullptr;
-  return &*it;
-}
-
 } // namespace
 
-void sort_owned_by_cell(Particles& p, const CellGrid& grid) {
+bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& records,
+                        double max_disorder) {
   std::vector<CellIndex> key(p.n_owned);
-  for (std::size_t i = 0; i < p.n_owned; ++i) key[i] = grid.index(grid.coords(p.x[i]));
+  std::size_t descents = 0;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    key[i] = grid.index(grid.coords(p.x[i]));
+    if (i > 0 && key[i] < key[i - 1]) ++descents;
+  }
+  if (static_cast<double>(descents) <= max_disorder * static_cast<double>(p.n_owned)) return false;
   std::vector<std::size_t> order(p.n_owned);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t l, std::size_t r) {
     return key[l] != key[r] ? key[l] < key[r] : p.id[l] < p.id[r];
   });
   p.permute(order);
+  ParticleRecords sorted;
+  sorted.offset.reserve(order.size() + 1);
+  sorted.records.reserve(records.records.size());
+  for (std::size_t i : order) {
+    sorted.records.insert(sorted.records.end(), records.records.begin() + records.offset[i],
+                          records.records.begin() + records.offset[i + 1]);
+    sorted.offset.push_back(static_cast<std::int32_t>(sorted.records.size()));
+  }
+  records = std::move(sorted);
+  return true;
 }
 
 void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int n_species,
@@ -129,9 +133,9 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
     }
   }
   (void)grid; // search bins follow the particle sizes, not the ownership cells
-  pairs.resize(a.size());
   pairs.a = std::move(a);
   pairs.b = std::move(b);
+  pairs.type.resize(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k)
     pairs.type[k] =
         static_cast<std::uint8_t>(p.species[pairs.a[k]] * n_species + p.species[pairs.b[k]]);
@@ -141,107 +145,68 @@ void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls, dou
                      WallList& list) {
   list.particle.clear();
   list.wall.clear();
+  list.element.clear();
   list.offset.assign(p.n_owned + 1, 0);
   for (std::size_t i = 0; i < p.n_owned; ++i) {
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + skin)) continue;
       list.particle.push_back(static_cast<std::int32_t>(i));
       list.wall.push_back(static_cast<std::int32_t>(w));
+      list.element.push_back(0); // analytic walls are one element
     }
     list.offset[i + 1] = static_cast<std::int32_t>(list.particle.size());
   }
-  const std::size_t n = list.particle.size();
-  list.history.assign(n * static_cast<std::size_t>(list.history_stride), 0.0);
-  list.touching.assign(n, 0);
-  list.force.assign(n, Vec3::Zero());
-  list.torque.assign(n, Vec3::Zero());
+  list.touching.clear();
+  list.slot.assign(list.size(), -1);
+  list.force.clear();
+  list.torque.clear();
 }
 
-void build_gather_list(const Particles& p, const PairList& pairs, GatherList& gather) {
-  gather.offset.assign(p.n_owned + 1, 0);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (static_cast<std::size_t>(pairs.a[k]) < p.n_owned) ++gather.offset[pairs.a[k] + 1];
-    if (static_cast<std::size_t>(pairs.b[k]) < p.n_owned) ++gather.offset[pairs.b[k] + 1];
+void build_gather_list(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+                       GatherList& gather) {
+  const std::size_t n = p.n_owned;
+  gather.offset.assign(n + 1, 0);
+  for (std::int32_t k : touch.pair) {
+    const auto ia = static_cast<std::size_t>(pairs.a[static_cast<std::size_t>(k)]),
+               ib = static_cast<std::size_t>(pairs.b[static_cast<std::size_t>(k)]);
+    if (ia < n) ++gather.offset[ia + 1];
+    if (ib < n) ++gather.offset[ib + 1];
   }
-  for (std::size_t i = 0; i < p.n_owned; ++i) gather.offset[i + 1] += gather.offset[i];
-  // (partner id, entry) per slot, then sorted within each particle: ascending partner id is
-  // the summation order of design.md 2.3.
-  std::vector<std::pair<ParticleId, std::int32_t>> tmp(
-      static_cast<std::size_t>(gather.offset.back()));
-  std::vector<std::int32_t> fill(gather.offset.begin(), gather.offset.end() - 1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for (std::size_t i = 0; i < n; ++i) gather.offset[i + 1] += gather.offset[i];
+  const auto total = static_cast<std::size_t>(gather.offset.back());
+  gather.entry.resize(total);
+  gather.partner.resize(total);
+  gather.fill.assign(gather.offset.begin(), gather.offset.end() - 1);
+  for (std::size_t t = 0; t < touch.size(); ++t) {
+    const auto k = static_cast<std::size_t>(touch.pair[t]);
     const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
-    const auto pair2 = static_cast<std::int32_t>(2 * k);
-    if (ia < p.n_owned) tmp[fill[ia]++] = {p.id[ib], pair2 + 1};
-    if (ib < p.n_owned) tmp[fill[ib]++] = {p.id[ia], pair2};
-  }
-  gather.entry.resize(tmp.size());
-  for (std::size_t i = 0; i < p.n_owned; ++i) {
-    const auto begin = tmp.begin() + gather.offset[i], end = tmp.begin() + gather.offset[i + 1];
-    std::sort(begin, end); // partner ids are unique within a particle
-    for (auto it = begin; it != end; ++it) gather.entry[it - tmp.begin()] = it->second;
-  }
-}
-
-void sort_records(std::vector<HistoryRecord>& records) {
-  std::sort(records.begin(), records.end(), record_less);
-}
-
-std::vector<HistoryRecord> collect_history(const Particles& p, const PairList& pairs,
-                                           const WallList& walls) {
-  std::vector<HistoryRecord> out;
-  const int hs = pairs.history_stride;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!pairs.touching(k) || hs == 0) continue;
-    HistoryRecord rec{};
-    std::copy_n(&pairs.history[k * hs], hs, rec.value);
-    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
-    if (ia < p.n_owned) {
-      rec.owner = p.id[ia];
-      rec.partner = p.id[ib];
-      out.push_back(rec);
+    const auto e = static_cast<std::int32_t>(2 * t);
+    if (ia < n) {
+      const auto s = static_cast<std::size_t>(gather.fill[ia]++);
+      gather.entry[s] = e + 1;
+      gather.partner[s] = p.id[ib];
     }
-    if (ib < p.n_owned) {
-      rec.owner = p.id[ib];
-      rec.partner = p.id[ia];
-      out.push_back(rec);
+    if (ib < n) {
+      const auto s = static_cast<std::size_t>(gather.fill[ib]++);
+      gather.entry[s] = e;
+      gather.partner[s] = p.id[ia];
     }
   }
-  const int ws = walls.history_stride;
-  for (std::size_t k = 0; k < walls.size(); ++k) {
-    if (!walls.touching[k] || ws == 0) continue;
-    HistoryRecord rec{};
-    rec.owner = p.id[walls.particle[k]];
-    rec.partner = wall_partner(walls.wall[k]);
-    std::copy_n(&walls.history[k * ws], ws, rec.value);
-    out.push_back(rec);
-  }
-  sort_records(out);
-  return out;
-}
-
-void restore_history(const Particles& p, const std::vector<HistoryRecord>& records, PairList& pairs,
-                     WallList& walls) {
-  const int hs = pairs.history_stride;
-  if (hs > 0) {
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const auto ia = static_cast<std::size_t>(pairs.a[k]),
-                 ib = static_cast<std::size_t>(pairs.b[k]);
-      const bool a_owned = ia < p.n_owned;
-      const HistoryRecord* rec = a_owned ? find_record(records, p.id[ia], p.id[ib])
-                                         : find_record(records, p.id[ib], p.id[ia]);
-      if (rec) {
-        std::copy_n(rec->value, hs, &pairs.history[k * hs]);
-        pairs.slot[k] = PairList::kRestored;
+  // Ascending partner id within each particle: the summation order of design.md 2.3. A
+  // particle has a handful of contacts, so insertion sort.
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto lo = static_cast<std::size_t>(gather.offset[i]),
+               hi = static_cast<std::size_t>(gather.offset[i + 1]);
+    for (std::size_t s = lo + 1; s < hi; ++s) {
+      const ParticleId key = gather.partner[s];
+      const std::int32_t e = gather.entry[s];
+      std::size_t q = s;
+      for (; q > lo && gather.partner[q - 1] > key; --q) {
+        gather.partner[q] = gather.partner[q - 1];
+        gather.entry[q] = gather.entry[q - 1];
       }
-    }
-  }
-  const int ws = walls.history_stride;
-  if (ws > 0) {
-    for (std::size_t k = 0; k < walls.size(); ++k) {
-      const HistoryRecord* rec =
-          find_record(records, p.id[walls.particle[k]], wall_partner(walls.wall[k]));
-      if (rec) std::copy_n(rec->value, ws, &walls.history[k * ws]);
+      gather.partner[q] = key;
+      gather.entry[q] = e;
     }
   }
 }

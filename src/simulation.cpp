@@ -24,25 +24,14 @@ CellGrid make_grid(const Scene& s) {
   return CellGrid(s.domain_lo, s.domain_hi, min_cell);
 }
 
-// The ghost fields the law reads: positions always; velocities for damping or friction;
-// spins for friction; contact counts for the rolling cap.
-GhostFields ghost_fields(const ContactSpec& c) {
-  GhostFields f;
-  const bool friction = c.tangential != TangentialModel::Off;
-  f.velocity = c.normal == NormalModel::HertzDamped || friction;
-  f.omega = friction;
-  f.contacts = c.rolling != RollingModel::Off;
-  return f;
-}
-
 } // namespace
 
 Simulation::Simulation(const Scene& scene, const Comm& comm)
     : scene_(scene), comm_(comm), materials_(scene), law_(make_contact_law(scene.contact)),
       dec_(Decomposition::horizontal_slabs(make_grid(scene), comm.size())),
-      halo_(dec_, comm.rank(), ghost_fields(scene.contact)), feed_(scene, materials_) {
-  pairs_.history_stride = history_size(law_);
-  walls_.history_stride = history_size(law_);
+      halo_(dec_, comm.rank(), ghost_fields(law_)), store_(history_size(law_)),
+      feed_(scene, materials_) {
+  kernel_ = choose_pair_kernel(true, kernel_note_);
   std::vector<NewParticle> initial;
   for (const ParticleSpec& ps : scene.particles) {
     initial.push_back(NewParticle{next_id_++, ps.species, ps.position, ps.velocity});
@@ -70,18 +59,22 @@ std::int64_t Simulation::steps_total() const {
 // Keeps the new particles whose cells this rank owns; every rank saw the same list. The
 // contact history is taken out of the lists first (they index particle slots, which change
 // here); the rebuild that follows every insertion puts it back by partner id.
+void Simulation::clear_lists() {
+  pairs_.clear();
+  touch_ = TouchingPairs{};
+  walls_ = WallList{};
+  gather_ = GatherList{};
+}
+
+// Keeps the new particles whose cells this rank owns; every rank saw the same list. The
+// contact history is taken out of the lists first (they index particle slots, which change
+// here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::insert(const std::vector<NewParticle>& fresh) {
   if (fresh.empty()) return; // every rank saw the same empty list: nothing changes, no rebuild
   const CellGrid& grid = dec_.grid();
-  if (!history_stashed_) {
-    stashed_records_ = collect_history(p_, pairs_, walls_);
-    history_stashed_ = true;
-  }
+  store_.stash(p_, pairs_, touch_, gather_, walls_);
   p_.drop_ghosts();
-  pairs_.clear();
-  walls_ = WallList{};
-  walls_.history_stride = pairs_.history_stride;
-  gather_ = GatherList{};
+  clear_lists();
   for (const NewParticle& n : fresh) {
     const auto c = grid.coords(n.x);
     if (!grid.inside(c)) {
@@ -91,6 +84,7 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
     if (dec_.owner(grid.index(c)) != comm_.rank()) continue;
     const SpeciesConstants& s = materials_.species(n.species);
     p_.push_back(n.id, n.species, s.radius, s.mass, n.x, n.v, Vec3::Zero());
+    store_.stashed().add_empty();
     // A new particle touches nothing (placements never overlap), so its first half-kick
     // feels gravity alone.
     p_.f.back() = s.mass * scene_.gravity;
@@ -173,23 +167,21 @@ std::string Simulation::ownership_report(std::int64_t n) const {
   return comm_.is_root() ? msg : std::string();
 }
 
+// The history goes into per-particle records first (the store keeps them aligned with the
+// owned slots while migration and sorting move particles), then onto the new lists.
 void Simulation::rebuild() {
-  std::vector<HistoryRecord> records;
   {
     ScopedPhase t(timers_, Phase::Migrate);
-    if (history_stashed_) {
-      records.swap(stashed_records_);
-      history_stashed_ = false;
-      stashed_records_.clear();
-    } else {
-      records = collect_history(p_, pairs_, walls_);
-    }
+    store_.stash(p_, pairs_, touch_, gather_, walls_);
     p_.drop_ghosts();
+    clear_lists();
     check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
-    migrate(comm_, dec_, p_, records);
+    migrate(comm_, dec_, p_, store_.stashed());
     const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
     if (n != expected_) throw LostParticleError(ownership_report(n));
-    sort_owned_by_cell(p_, dec_.grid());
+    // Re-sort only when a tenth of the particles are out of cell order: the order is for
+    // cache locality only and no result depends on it.
+    if (sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1)) ++sorts_;
     for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
   }
   {
@@ -199,8 +191,7 @@ void Simulation::rebuild() {
   ScopedPhase t(timers_, Phase::Lists);
   build_pair_list(p_, dec_.grid(), scene_.neighbor.skin, materials_.n_species(), pairs_);
   build_wall_list(p_, scene_.walls, scene_.neighbor.skin, walls_);
-  build_gather_list(p_, pairs_, gather_);
-  restore_history(p_, records, pairs_, walls_);
+  store_.attach(p_, pairs_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
 }
@@ -213,15 +204,16 @@ void Simulation::compute_forces() {
       [&](const auto& law) {
         {
           ScopedPhase t(timers_, Phase::PairForces);
-          compute_pair_forces(law, materials_, p_, pairs_, dt, fs);
+          compute_pair_forces(law, materials_, p_, pairs_, store_, touch_, dt, kernel_, fs);
         }
         ScopedPhase t(timers_, Phase::WallForces);
-        compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, dt, fs);
+        compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
       },
       law_);
   {
     ScopedPhase t(timers_, Phase::Gather);
-    gather_forces(p_, pairs_, gather_, walls_, scene_.gravity);
+    build_gather_list(p_, pairs_, touch_, gather_);
+    gather_forces(p_, touch_, gather_, walls_, scene_.gravity);
   }
   max_overlap_ratio_ = fs.max_overlap_ratio;
   pair_contacts_ = fs.pair_contacts;
@@ -283,8 +275,7 @@ GlobalStats Simulation::stats() const {
 }
 
 std::vector<HistoryRecord> Simulation::history() const {
-  if (history_stashed_) return stashed_records_;
-  return collect_history(p_, pairs_, walls_);
+  return store_.records(p_, pairs_, touch_, gather_, walls_);
 }
 
 void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t expected,
@@ -303,17 +294,8 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
     p_.contacts.back() = all.contacts[i];
   }
   p_.n_owned = p_.size();
-  std::vector<ParticleId> mine(p_.id.begin(), p_.id.end());
-  std::sort(mine.begin(), mine.end());
-  stashed_records_.clear();
-  for (const HistoryRecord& r : records)
-    if (std::binary_search(mine.begin(), mine.end(), r.owner)) stashed_records_.push_back(r);
-  sort_records(stashed_records_);
-  history_stashed_ = true;
-  pairs_.clear();
-  walls_ = WallList{};
-  walls_.history_stride = pairs_.history_stride;
-  gather_ = GatherList{};
+  clear_lists();
+  store_.stash_records(p_, records);
   step_ = step;
   next_id_ = next_id;
   expected_ = expected;
@@ -326,12 +308,13 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t b = bytes(p_.id) + bytes(p_.species) + bytes(p_.radius) + bytes(p_.mass) +
                   bytes(p_.inertia) + bytes(p_.x) + bytes(p_.v) + bytes(p_.omega) + bytes(p_.f) +
                   bytes(p_.torque) + bytes(p_.x_rebuild) + bytes(p_.contacts);
-  b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type) + bytes(pairs_.history) +
-       bytes(pairs_.slot) + bytes(pairs_.force_a) + bytes(pairs_.torque_a) + bytes(pairs_.torque_b);
-  b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.history) +
-       bytes(walls_.touching) + bytes(walls_.force) + bytes(walls_.torque) + bytes(walls_.offset);
-  b += bytes(gather_.offset) + bytes(gather_.entry);
-  return b;
+  b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type);
+  b += bytes(touch_.pair) + bytes(touch_.force_a) + bytes(touch_.torque_a) + bytes(touch_.torque_b);
+  b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.element) + bytes(walls_.offset) +
+       bytes(walls_.touching) + bytes(walls_.slot) + bytes(walls_.normal) + bytes(walls_.overlap) +
+       bytes(walls_.force) + bytes(walls_.torque);
+  b += bytes(gather_.offset) + bytes(gather_.entry) + bytes(gather_.partner) + bytes(gather_.fill);
+  return b + store_.bytes();
 }
 
 } // namespace segdem

@@ -1,8 +1,10 @@
-// The lists the force pass walks: particle pairs and particle-wall candidates found at a
-// neighbour rebuild, their contact history, and the per-particle gather order that makes every
-// force sum run in ascending partner id (design.md 2.3). No MPI.
+// The lists the force pass walks: candidate particle pairs and particle-wall contacts found at a
+// neighbour rebuild, the contacts that touch in the current pass with their results, and the
+// per-particle gather order that makes every force sum run in ascending partner id
+// (design.md 2.3). Contact history itself lives in ContactStore. No MPI.
 #pragma once
 
+#include "segdem/contact/law_registry.hpp"
 #include "segdem/types.hpp"
 
 #include <cstdint>
@@ -10,15 +12,15 @@
 
 namespace segdem {
 
-inline constexpr int kMaxHistory = 3;
-
-// Contact history as it lives with a particle between rebuilds and travels when it migrates:
-// the state of the contact (owner, partner), partner < 0 meaning wall -(partner + 1). Values are
-// stored in the canonical orientation (as seen from the lower id), so both owners of a
-// cross-rank pair hold identical bits.
+// Contact history as it travels with a particle (migration, insertion, checkpoints): the state
+// of the contact (owner, partner), partner < 0 meaning wall -(partner + 1), with `element` the
+// part of that wall (0 for the analytic walls; a triangle of a mesh later). Values are in the
+// canonical orientation (as seen from the lower id), so both owners of a cross-rank pair hold
+// identical bits.
 struct HistoryRecord {
   ParticleId owner;
   ParticleId partner;
+  std::int32_t element;
   double value[kMaxHistory];
 };
 
@@ -26,42 +28,63 @@ inline ParticleId wall_partner(int wall) {
   return -static_cast<ParticleId>(wall) - 1;
 }
 
-// Candidate pairs (a, b) with id[a] < id[b] and at least one of them owned. Only a few
-// candidates touch, so results are stored compactly: slot[k] indexes them (-1: not touching).
+// The records of the owned particles, grouped by slot: particle i's are [offset[i], offset[i+1]).
+struct ParticleRecords {
+  std::vector<std::int32_t> offset{0};
+  std::vector<HistoryRecord> records;
+  std::size_t particles() const { return offset.size() - 1; }
+  void clear() {
+    offset.assign(1, 0);
+    records.clear();
+  }
+  // Appends a particle without records.
+  void add_empty() { offset.push_back(offset.back()); }
+};
+
+// Candidate pairs (a, b) with id[a] < id[b] and at least one of them owned, found at a rebuild.
 struct PairList {
   std::vector<std::int32_t> a, b;
   std::vector<std::uint8_t> type; // species pair: species[a] * n_species + species[b]
-  std::vector<double> history;    // history_stride doubles per pair
-  // Where pair k's result is; kNoHistory when it does not touch and its history is zero,
-  // kRestored when it got history at the rebuild and the next pass has not looked at it yet.
-  static constexpr std::int32_t kNoHistory = -1, kRestored = -2;
-  std::vector<std::int32_t> slot;
-  std::vector<Vec3> force_a, torque_a, torque_b; // results of the touching pairs, by slot
-  int history_stride = 0;
   std::size_t size() const { return a.size(); }
-  bool touching(std::size_t k) const { return slot[k] >= 0; }
-  void clear();
-  void resize(std::size_t n);
+  void clear() {
+    a.clear();
+    b.clear();
+    type.clear();
+  }
 };
 
-// Candidate (particle, wall) contacts, grouped by owned particle in wall order.
+// The candidates that touch in this force pass (ascending candidate index) and their results,
+// by touching index t.
+struct TouchingPairs {
+  std::vector<std::int32_t> pair;
+  std::vector<Vec3> force_a, torque_a, torque_b;
+  std::size_t size() const { return pair.size(); }
+};
+
+// Candidate (particle, wall, element) contacts, grouped by owned particle in (wall, element)
+// order, with this pass's results by candidate.
 struct WallList {
   std::vector<std::int32_t> particle;
   std::vector<std::int32_t> wall;
-  std::vector<double> history;
-  std::vector<std::uint8_t> touching;
-  std::vector<Vec3> force, torque;
-  std::vector<std::int32_t> offset; // CSR by owned particle: entries [offset[i], offset[i+1])
-  int history_stride = 0;
+  std::vector<std::int32_t> element;
+  std::vector<std::int32_t> offset{0}; // CSR by owned particle: [offset[i], offset[i+1])
+  std::vector<std::int32_t> touching;  // candidates touching in this pass, ascending
+  std::vector<std::int32_t> slot;      // per candidate: index into `touching`, -1 if not
+  std::vector<Vec3> normal;            // by touching index: contact normal and overlap
+  std::vector<double> overlap;
+  std::vector<Vec3> force, torque; // by touching index
   std::size_t size() const { return particle.size(); }
 };
 
-// For each owned particle, its pairs in ascending partner id. An entry is 2 * pair + side,
-// side 1 when the particle is the pair's `a` (it receives +F), 0 when it is `b` (-F).
+// For each owned particle, its touching pairs in ascending partner id. An entry is
+// 2 * t + side (t the touching index), side 1 when the particle is the pair's `a` (it receives
+// +F), 0 when it is `b` (-F).
 struct GatherList {
-  std::vector<std::int32_t> offset; // n_owned + 1
+  std::vector<std::int32_t> offset{0}; // n_owned + 1
   std::vector<std::int32_t> entry;
-  static std::int32_t pair_of(std::int32_t e) { return e >> 1; }
+  std::vector<ParticleId> partner; // the partner id of each entry (the sort key)
+  std::vector<std::int32_t> fill;  // scratch of the build
+  static std::int32_t touching_of(std::int32_t e) { return e >> 1; }
   static bool is_a(std::int32_t e) { return (e & 1) != 0; }
 };
 

@@ -1,18 +1,22 @@
-// One force evaluation: every candidate pair and wall contact is computed once, in canonical
-// orientation, then each owned particle gathers its contributions in ascending partner id, then
-// walls in deck order, then gravity (design.md 2.3). Templated on the contact law, so the
-// variant is visited once per pass and Off parts cost nothing. No MPI.
+// One force evaluation: every candidate pair is tested once; the touching ones are evaluated
+// once in canonical orientation, four at a time where the CPU allows it; every wall candidate
+// once; then each owned particle gathers its contributions in ascending partner id, then walls
+// in deck order, then gravity (design.md 2.3). Templated on the contact law, so the variant is
+// visited once per pass and Off parts cost nothing. No MPI.
 #pragma once
 
 #include "segdem/contact/kinematics.hpp"
+#include "segdem/contact/law_registry.hpp"
 #include "segdem/contact_lists.hpp"
+#include "segdem/contact_store.hpp"
 #include "segdem/materials.hpp"
+#include "segdem/pair_kernel.hpp"
 #include "segdem/particles.hpp"
 #include "segdem/scene.hpp"
 #include "segdem/walls.hpp"
 
 #include <algorithm>
-#include <cmath>
+#include <string>
 
 namespace segdem {
 
@@ -22,82 +26,120 @@ struct ForceStats {
   std::int64_t wall_contacts = 0;
 };
 
+// How the touching pairs are evaluated. Both give bitwise the same results.
+enum class PairKernel { Scalar, Simd4 };
+const char* pair_kernel_name(PairKernel k);
+// Simd4 when this build has it and the CPU runs AVX2 (and `prefer_simd`), else Scalar; `note`
+// says why when Simd4 was wanted but is not available.
+PairKernel choose_pair_kernel(bool prefer_simd, std::string& note);
+
+// The kernel of pair_kernel.hpp one and four contacts at a time, for any law of the registry.
+void evaluate_pairs_scalar(const AnyContactLaw& law, PairPassData& d);
+void evaluate_pairs_simd4(const AnyContactLaw& law, PairPassData& d);
+
+inline const double* raw(const std::vector<Vec3>& v) {
+  return v.data()->data();
+}
+inline double* raw(std::vector<Vec3>& v) {
+  return v.data()->data();
+}
+
 template <class Law>
 void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particles& p,
-                         PairList& pairs, double dt, ForceStats& stats) {
-  constexpr int H = Law::kHistory;
-  pairs.force_a.clear();
-  pairs.torque_a.clear();
-  pairs.torque_b.clear();
+                         const PairList& pairs, ContactStore& store, TouchingPairs& touch,
+                         double dt, PairKernel kernel, ForceStats& stats) {
+  touch.pair.clear();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto a = static_cast<std::size_t>(pairs.a[k]), b = static_cast<std::size_t>(pairs.b[k]);
-    const Vec3 d = p.x[b] - p.x[a];
-    const double r_sum = p.radius[a] + p.radius[b];
-    const double dist2 = d.squaredNorm();
-    double* hist = H > 0 ? &pairs.history[k * H] : nullptr;
-    if (dist2 >= r_sum * r_sum) {
-      if (pairs.slot[k] != PairList::kNoHistory) { // the contact ended: so does its history
-        for (int h = 0; h < H; ++h) hist[h] = 0.0;
-        pairs.slot[k] = PairList::kNoHistory;
-      }
-      continue;
-    }
-    const double dist = std::sqrt(dist2);
-    ContactKinematics kin;
-    kin.n = d / dist;
-    kin.delta = r_sum - dist;
-    kin.arm_i = p.radius[a] - 0.5 * kin.delta;
-    kin.arm_j = p.radius[b] - 0.5 * kin.delta;
-    kin.u = p.v[a] - p.v[b] + (kin.arm_i * p.omega[a] + kin.arm_j * p.omega[b]).cross(kin.n);
-    kin.w_rel = p.omega[a] - p.omega[b];
-    kin.n_roll = std::max(1, std::max(p.contacts[a], p.contacts[b]));
-    const PairConstants& c = mat.pair_type(pairs.type[k]);
-    const ContactResult r = law.evaluate(c, kin, hist, dt);
-    pairs.slot[k] = static_cast<std::int32_t>(pairs.force_a.size());
-    pairs.force_a.push_back(r.force_i);
-    pairs.torque_a.push_back(r.torque_i);
-    pairs.torque_b.push_back(r.torque_j);
-    if (a < p.n_owned) ++stats.pair_contacts; // a cross-rank pair counts on its lower id's rank
-    stats.max_overlap_ratio =
-        std::max(stats.max_overlap_ratio, kin.delta / (2.0 * std::min(p.radius[a], p.radius[b])));
+    const Vec3& xa = p.x[static_cast<std::size_t>(pairs.a[k])];
+    const Vec3& xb = p.x[static_cast<std::size_t>(pairs.b[k])];
+    const Vec3T<double> d{xb.x() - xa.x(), xb.y() - xa.y(), xb.z() - xa.z()};
+    const double r_sum = p.radius[static_cast<std::size_t>(pairs.a[k])] +
+                         p.radius[static_cast<std::size_t>(pairs.b[k])];
+    if (dot(d, d) < r_sum * r_sum) touch.pair.push_back(static_cast<std::int32_t>(k));
   }
+  store.select_pairs(touch.pair);
+  const std::size_t n = touch.size();
+  touch.force_a.resize(n);
+  touch.torque_a.resize(n);
+  touch.torque_b.resize(n);
+  if (n == 0) return;
+  PairPassData d{raw(p.x),
+                 raw(p.v),
+                 raw(p.omega),
+                 p.radius.data(),
+                 p.contacts.data(),
+                 pairs.a.data(),
+                 pairs.b.data(),
+                 pairs.type.data(),
+                 touch.pair.data(),
+                 n,
+                 &mat.pair_type(0),
+                 dt,
+                 store.pair_history_data(),
+                 raw(touch.force_a),
+                 raw(touch.torque_a),
+                 raw(touch.torque_b),
+                 0.0};
+  const AnyContactLaw any(law); // the kernels visit the variant once per pass
+  if (kernel == PairKernel::Simd4) {
+    evaluate_pairs_simd4(any, d);
+  } else {
+    evaluate_pairs_scalar(any, d);
+  }
+  for (std::int32_t k : touch.pair) // a cross-rank pair counts on its lower id's rank
+    if (static_cast<std::size_t>(pairs.a[static_cast<std::size_t>(k)]) < p.n_owned)
+      ++stats.pair_contacts;
+  stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, d.max_overlap_ratio);
 }
 
 template <class Law>
 void compute_wall_forces(const Law& law, const MaterialTable& mat, const Particles& p,
                          const std::vector<WallSpec>& walls, bool rigid_walls, WallList& list,
-                         double dt, ForceStats& stats) {
-  constexpr int H = Law::kHistory;
+                         ContactStore& store, double dt, ForceStats& stats) {
+  // Contact geometry first: it decides which candidates touch (and so hold history).
+  list.touching.clear();
+  list.normal.clear();
+  list.overlap.clear();
   for (std::size_t k = 0; k < list.size(); ++k) {
     const auto i = static_cast<std::size_t>(list.particle[k]);
-    double* hist = H > 0 ? &list.history[k * H] : nullptr;
-    const auto contact = wall_contact(walls[list.wall[k]].shape, p.x[i], p.radius[i]);
-    if (!contact) {
-      list.touching[k] = 0;
-      for (int h = 0; h < H; ++h) hist[h] = 0.0;
-      continue;
-    }
-    ContactKinematics kin;
-    kin.n = contact->n;
-    kin.delta = contact->delta;
+    const auto contact =
+        wall_contact(walls[static_cast<std::size_t>(list.wall[k])].shape, p.x[i], p.radius[i]);
+    list.slot[k] = -1;
+    if (!contact) continue;
+    list.slot[k] = static_cast<std::int32_t>(list.touching.size());
+    list.touching.push_back(static_cast<std::int32_t>(k));
+    list.normal.push_back(contact->n);
+    list.overlap.push_back(contact->delta);
+  }
+  store.select_walls(list.touching);
+  list.force.resize(list.touching.size());
+  list.torque.resize(list.touching.size());
+  for (std::size_t t = 0; t < list.touching.size(); ++t) {
+    const auto i =
+        static_cast<std::size_t>(list.particle[static_cast<std::size_t>(list.touching[t])]);
+    ContactKinematicsT<double> kin;
+    kin.n = lanes(list.normal[t]);
+    kin.delta = list.overlap[t];
     // The contact point sits mid-overlap for a wall of the particles' material (both deform
     // alike) and on the undeformed wall surface for a rigid wall.
     kin.arm_i = p.radius[i] - (rigid_walls ? kin.delta : 0.5 * kin.delta);
     kin.arm_j = 0;
-    kin.u = p.v[i] + (kin.arm_i * p.omega[i]).cross(kin.n);
-    kin.w_rel = p.omega[i];
-    kin.n_roll = std::max(1, p.contacts[i]);
-    const ContactResult r = law.evaluate(mat.wall(p.species[i]), kin, hist, dt);
-    list.touching[k] = 1;
-    list.force[k] = r.force_i;
-    list.torque[k] = r.torque_i;
+    kin.u = lanes(p.v[i]) + cross(kin.arm_i * lanes(p.omega[i]), kin.n);
+    kin.w_rel = lanes(p.omega[i]);
+    kin.n_roll = static_cast<double>(std::max(1, p.contacts[i]));
+    double none[1] = {0.0};
+    double* hist = Law::kHistory > 0 ? store.wall_history(t) : none;
+    const ContactResultT<double> r =
+        law.template evaluate<double>(mat.wall(p.species[i]), kin, hist, dt);
+    list.force[t] = eigen(r.force_i);
+    list.torque[t] = eigen(r.torque_i);
     ++stats.wall_contacts;
     stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, kin.delta / (2.0 * p.radius[i]));
   }
 }
 
 // Sums forces and torques on owned particles in the canonical order; counts contacts.
-void gather_forces(Particles& p, const PairList& pairs, const GatherList& gather,
+void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
                    const WallList& walls, const Vec3& gravity);
 
 } // namespace segdem

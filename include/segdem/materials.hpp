@@ -9,20 +9,23 @@
 namespace segdem {
 
 // Constants of one contact type (species a with species b, or species a with a wall). Computed
-// once at set-up so the per-contact code only multiplies.
-struct PairConstants {
-  double r_eff = 0;          // R*
-  double m_eff = 0;          // m*
-  double e_eff = 0;          // E*
-  double g_eff = 0;          // G* (Mindlin)
-  double hertz_k = 0;        // (4/3) E* sqrt(R*): F_cn = hertz_k * delta^1.5
-  double damp_n = 0;         // cn * sqrt(C m* E* sqrt(R*)): F_dn = damp_n * delta^0.25 * u_n
-  double mu = 0;             // sliding friction
-  double slip_ratio = 0;     // delta_t,max / delta_n = mu E*/(4 G*)
-  double damp_t = 0;         // ct * sqrt(6 mu m*): F_dt = damp_t * sqrt(F_cn sqrt(1-x)/dtmax) u_t
-  double rolling_length = 0; // mu_r, metres
-  double i_eff = 0;          // (1/I_a + 1/I_b)^-1, or I_a for a wall
+// once at set-up so the per-contact code only multiplies. T is the lane type of the contact law
+// (contact/lanes.hpp): a batch of contacts carries one value per lane.
+template <class T>
+struct PairConstantsT {
+  T r_eff{};          // R*
+  T m_eff{};          // m*
+  T e_eff{};          // E*
+  T g_eff{};          // G* (Mindlin)
+  T hertz_k{};        // (4/3) E* sqrt(R*): F_cn = hertz_k * delta^1.5
+  T damp_n{};         // cn * sqrt(C m* E* sqrt(R*)): F_dn = damp_n * delta^0.25 * u_n
+  T mu{};             // sliding friction
+  T slip_ratio{};     // delta_t,max / delta_n = mu E*/(4 G*)
+  T damp_t{};         // ct * sqrt(6 mu m*): F_dt = damp_t * sqrt(F_cn sqrt(1-x)/dtmax) u_t
+  T rolling_length{}; // mu_r, metres
+  T i_eff{};          // (1/I_a + 1/I_b)^-1, or I_a for a wall
 };
+using PairConstants = PairConstantsT<double>;
 
 struct SpeciesConstants {
   double radius = 0;

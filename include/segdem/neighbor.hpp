@@ -1,6 +1,5 @@
-// Neighbour search: cell binning plus Verlet lists with a skin, and the bookkeeping that carries
-// contact history across rebuilds by partner id. Works on one rank's particles (owned + ghosts);
-// no MPI.
+// Neighbour search: cell binning plus Verlet lists with a skin, and the per-pass gather order.
+// Works on one rank's particles (owned + ghosts); no MPI.
 #pragma once
 
 #include "segdem/contact_lists.hpp"
@@ -12,8 +11,11 @@
 
 namespace segdem {
 
-// Orders the owned particles by (cell, id) so neighbours sit close in memory.
-void sort_owned_by_cell(Particles& p, const CellGrid& grid);
+// Orders the owned particles (and their records) by (cell, id) so neighbours sit close in
+// memory, but only when more than max_disorder of them are out of that order: a settled bed
+// keeps its order, and nothing computed depends on it. Returns whether it sorted.
+bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& records,
+                        double max_disorder);
 
 // Pairs closer than r_a + r_b + skin with at least one owned member, oriented by id.
 void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int n_species,
@@ -21,16 +23,8 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
 // Owned particles within skin of each wall.
 void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls, double skin,
                      WallList& list);
-// Each owned particle's pairs in ascending partner id.
-void build_gather_list(const Particles& p, const PairList& pairs, GatherList& gather);
-
-// History of every touching contact, one record per owned member, sorted by (owner, partner).
-std::vector<HistoryRecord> collect_history(const Particles& p, const PairList& pairs,
-                                           const WallList& walls);
-// Fills the new lists' history from records (sorted by (owner, partner)); contacts without a
-// record start from zero.
-void restore_history(const Particles& p, const std::vector<HistoryRecord>& records, PairList& pairs,
-                     WallList& walls);
-void sort_records(std::vector<HistoryRecord>& records);
+// Each owned particle's touching pairs in ascending partner id.
+void build_gather_list(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+                       GatherList& gather);
 
 } // namespace segdem

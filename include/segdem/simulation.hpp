@@ -4,6 +4,8 @@
 
 #include "segdem/contact/law_registry.hpp"
 #include "segdem/contact_lists.hpp"
+#include "segdem/contact_store.hpp"
+#include "segdem/force_pass.hpp"
 #include "segdem/insertion.hpp"
 #include "segdem/materials.hpp"
 #include "segdem/parallel/comm.hpp"
@@ -52,6 +54,11 @@ public:
   const PhaseTimers& timers() const { return timers_; }
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  std::int64_t sorts() const { return sorts_; }
+  // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
+  PairKernel pair_kernel() const { return kernel_; }
+  const std::string& pair_kernel_note() const { return kernel_note_; }
+  void set_pair_kernel(PairKernel k) { kernel_ = k; }
   std::int64_t particles_expected() const { return expected_; }
   std::size_t memory_bytes() const; // this rank's particle and contact storage
   ParticleId next_id() const { return next_id_; }
@@ -67,6 +74,7 @@ public:
 
 private:
   void insert(const std::vector<NewParticle>& fresh);
+  void clear_lists(); // the lists index particle slots: after slots change they are stale
   void feed_event();
   void kick_drift();
   void kick();
@@ -83,18 +91,20 @@ private:
   Halo halo_;
   Particles p_;
   PairList pairs_;
+  TouchingPairs touch_;
   WallList walls_;
   GatherList gather_;
+  ContactStore store_;
+  PairKernel kernel_ = PairKernel::Scalar;
+  std::string kernel_note_;
   Feed feed_;
   ParticleId next_id_ = 0;
   std::int64_t expected_ = 0; // particles that should exist globally
   std::int64_t step_ = 0;
   std::int64_t pack_shortfall_ = 0;
   std::int64_t rebuilds_ = 0;
+  std::int64_t sorts_ = 0;
   bool rebuild_pending_ = true;
-  // History taken out of the lists by insert() or restore(), put back by the next rebuild.
-  std::vector<HistoryRecord> stashed_records_;
-  bool history_stashed_ = false;
   double max_overlap_ratio_ = 0;
   std::int64_t pair_contacts_ = 0, wall_contacts_ = 0;
   PhaseTimers timers_;

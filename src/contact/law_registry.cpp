@@ -55,3 +55,9 @@ int history_size(const AnyContactLaw& law) {
 }
 
 } // namespace segdem
+
+namespace segdem {
+GhostFields ghost_fields(const AnyContactLaw& law) {
+  return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kGhostReads; }, law);
+}
+} // namespace segdem

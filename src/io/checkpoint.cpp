@@ -88,16 +88,18 @@ void write_file(const Comm& comm, const std::string& path, const Particles& p,
   write_column(g, "torque", f64, d, r, 3, p.torque.data()->data(), x);
 
   const Rows hr = rows(comm, records.size());
-  std::vector<std::int64_t> owner(records.size()), partner(records.size());
+  std::vector<std::int64_t> owner(records.size()), partner(records.size()), element(records.size());
   std::vector<double> value(records.size() * kMaxHistory);
   for (std::size_t k = 0; k < records.size(); ++k) {
     owner[k] = records[k].owner;
     partner[k] = records[k].partner;
+    element[k] = records[k].element;
     for (int c = 0; c < kMaxHistory; ++c) value[k * kMaxHistory + c] = records[k].value[c];
   }
   h5::Object hg = h5::create_group(file, "history");
   write_column(hg, "owner", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, owner.data(), x);
   write_column(hg, "partner", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, partner.data(), x);
+  write_column(hg, "element", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, element.data(), x);
   write_column(hg, "value", f64, d, hr, kMaxHistory, value.data(), x);
   g = h5::Object();
   hg = h5::Object();
@@ -210,10 +212,14 @@ CheckpointData read_checkpoint(const std::string& path) {
   const auto owner = column<std::int64_t>(hg, "owner", m, 1);
   const auto partner = column<std::int64_t>(hg, "partner", m, 1);
   const auto value = column<double>(hg, "value", m, kMaxHistory);
+  // The wall element of each record; files written before walls had elements hold only 0.
+  const auto element = h5::exists(hg, "element") ? column<std::int64_t>(hg, "element", m, 1)
+                                                 : std::vector<std::int64_t>(m, 0);
   c.records.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     c.records[k].owner = owner[k];
     c.records[k].partner = partner[k];
+    c.records[k].element = static_cast<std::int32_t>(element[k]);
     for (int q = 0; q < kMaxHistory; ++q) c.records[k].value[q] = value[k * kMaxHistory + q];
   }
   return c;

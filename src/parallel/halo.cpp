@@ -47,6 +47,7 @@ Halo::Halo(const Decomposition& decomposition, int rank, GhostFields fields)
 
 void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
   p.drop_ghosts();
+  if (ranks_.empty()) return; // no neighbouring rank: no ghosts, no messages
   const CellGrid& grid = dec.grid();
   send_.assign(ranks_.size(), {});
   std::vector<int> targets;

@@ -98,24 +98,24 @@ void check_particles(const Comm& comm, const CellGrid& grid, const Particles& p,
 }
 
 std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
-                    std::vector<HistoryRecord>& records) {
+                    ParticleRecords& records) {
   const CellGrid& grid = dec.grid();
-  std::vector<std::vector<char>> out(static_cast<std::size_t>(comm.size()));
-  std::vector<HistoryRecord> kept_records;
-  std::size_t keep = 0, sent = 0;
+  const int me = comm.rank();
+  // Only particles whose cell has another owner move; the rest stay where they are (in the
+  // common case of a settled bed that is every particle, and nothing is copied).
+  std::vector<std::size_t> leaving;
+  std::vector<int> dest;
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    // records are sorted by owner id; find this particle's range
-    auto lo = std::lower_bound(records.begin(), records.end(), p.id[i],
-                               [](const HistoryRecord& r, ParticleId id) { return r.owner < id; });
-    auto hi = lo;
-    while (hi != records.end() && hi->owner == p.id[i]) ++hi;
-    const int dest = dec.owner(grid.index(grid.coords(p.x[i])));
-    if (dest == comm.rank()) {
-      kept_records.insert(kept_records.end(), lo, hi);
-      if (keep != i) p.move_slot(i, keep);
-      ++keep;
-      continue;
-    }
+    const int o = dec.owner(grid.index(grid.coords(p.x[i])));
+    if (o == me) continue;
+    leaving.push_back(i);
+    dest.push_back(o);
+  }
+  std::vector<std::vector<char>> out(static_cast<std::size_t>(comm.size()));
+  for (std::size_t q = 0; q < leaving.size(); ++q) {
+    const std::size_t i = leaving[q];
+    const auto lo = records.records.begin() + records.offset[i],
+               hi = records.records.begin() + records.offset[i + 1];
     ParticleRecord r{};
     r.id = p.id[i];
     r.species = p.species[i];
@@ -130,13 +130,31 @@ std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
     put(r.f, p.f[i]);
     put(r.t, p.torque[i]);
     put(r.xr, p.x_rebuild[i]);
-    auto& buf = out[static_cast<std::size_t>(dest)];
+    auto& buf = out[static_cast<std::size_t>(dest[q])];
     append_bytes(buf, r);
     for (auto it = lo; it != hi; ++it) append_bytes(buf, *it);
-    ++sent;
   }
-  p.resize(keep);
-  p.n_owned = keep;
+  if (!leaving.empty()) { // close the gaps, keeping particles and records aligned
+    std::size_t keep = 0, next_leaving = 0, rec_keep = 0;
+    std::vector<std::int32_t> offset(1, 0);
+    offset.reserve(p.n_owned + 1);
+    for (std::size_t i = 0; i < p.n_owned; ++i) {
+      if (next_leaving < leaving.size() && leaving[next_leaving] == i) {
+        ++next_leaving;
+        continue;
+      }
+      if (keep != i) p.move_slot(i, keep);
+      for (auto q = records.offset[i]; q < records.offset[i + 1]; ++q)
+        records.records[rec_keep++] = records.records[static_cast<std::size_t>(q)];
+      offset.push_back(static_cast<std::int32_t>(rec_keep));
+      ++keep;
+    }
+    p.resize(keep);
+    p.n_owned = keep;
+    records.records.resize(rec_keep);
+    records.offset.swap(offset);
+  }
+  if (comm.size() == 1) return 0; // one rank: nothing can leave, no exchange to make
   const std::vector<char> in = all_to_all(comm, out);
   for (std::size_t off = 0; off < in.size();) {
     ParticleRecord r;
@@ -152,13 +170,12 @@ std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
       HistoryRecord hr;
       std::memcpy(&hr, &in[off], sizeof hr);
       off += sizeof hr;
-      kept_records.push_back(hr);
+      records.records.push_back(hr);
     }
+    records.offset.push_back(static_cast<std::int32_t>(records.records.size()));
   }
   p.n_owned = p.size();
-  sort_records(kept_records);
-  records.swap(kept_records);
-  return sent;
+  return leaving.size();
 }
 
 } // namespace segdem

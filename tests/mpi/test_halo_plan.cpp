@@ -166,7 +166,7 @@ std::string check_trial(const Comm& comm, const CellGrid& g, const Cloud& cloud,
   }
   p.n_owned = p.size();
 
-  Halo halo(dec, me, GhostFields{});
+  Halo halo(dec, me, GhostFields{true, true, true});
   halo.rebuild(comm, dec, p);
 
   const std::vector<int> got_ranks = halo.neighbor_ranks();

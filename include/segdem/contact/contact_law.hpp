@@ -1,7 +1,11 @@
-// ContactLaw<Normal, Tangential, Rolling>: the Table 1 law composed from policies. Off parts
-// compile to nothing; the history width follows from the parts. No virtual calls, no MPI.
+// ContactLaw<Normal, Tangential, Rolling>: the Table 1 law composed from policies. Each policy
+// declares its history width and the ghost fields it reads; the law's history slicing, its
+// width and its ghost fields follow from those traits. Off parts compile to nothing. The law is
+// one template on the lane type (contact/lanes.hpp): the same text evaluates one contact or a
+// batch of four. No virtual calls, no MPI.
 #pragma once
 
+#include "segdem/contact/ghost_fields.hpp"
 #include "segdem/contact/kinematics.hpp"
 #include "segdem/contact/normal.hpp"
 #include "segdem/contact/rolling.hpp"
@@ -22,35 +26,61 @@ struct ContactLaw {
   using NormalPolicy = Normal;
   using TangentialPolicy = Tangential;
   using RollingPolicy = Rolling;
-  static constexpr int kHistory = Tangential::kHistory + Rolling::kHistory;
+  static constexpr int kHistory = Normal::kHistory + Tangential::kHistory + Rolling::kHistory;
+  // Where each policy's history starts within a contact's kHistory doubles.
+  static constexpr int kTangentialHistory = Normal::kHistory;
+  static constexpr int kRollingHistory = Normal::kHistory + Tangential::kHistory;
+  static constexpr GhostFields kGhostReads = Normal::kReads | Tangential::kReads | Rolling::kReads;
   static constexpr bool kTangential = !std::is_same_v<Tangential, TangentialOffPolicy>;
   static constexpr bool kRolling = !std::is_same_v<Rolling, RollingOffPolicy>;
+  static_assert(!kRolling || kTangential, "rolling resistance needs tangential friction");
+  static_assert(Normal::kHistory == 0 && Rolling::kHistory == 0,
+                "history slicing below assumes only the tangential part has history");
 
   LawOptions options;
 
-  // One contact, one step. `history` points at kHistory doubles owned by this contact.
-  ContactResult evaluate(const PairConstants& c, const ContactKinematics& k, double* history,
-                         double dt) const {
-    ContactResult r;
-    const double u_n = k.u.dot(k.n);
-    const NormalForce fn = Normal::evaluate(c, k.delta, u_n, options.clamp_normal);
+  // One contact (T = double) or a batch of them (T = a SIMD pack), one step. `history` points
+  // at kHistory values owned by this contact (batch).
+  template <class T>
+  ContactResultT<T> evaluate(const PairConstantsT<T>& c, const ContactKinematicsT<T>& k, T* history,
+                             double dt) const {
+    const Vec3T<T> zero{T(0.0), T(0.0), T(0.0)};
+    ContactResultT<T> r{zero, zero, zero, T(0.0)};
+    const T u_n = dot(k.u, k.n);
+    const NormalForceT<T> fn = Normal::evaluate(c, k.delta, u_n, options.clamp_normal);
     r.elastic_normal = fn.elastic;
-    r.force_i = -fn.total * k.n;
-    const double friction_normal = options.friction_uses_clamped ? fn.total : fn.elastic;
+    r.force_i = (-fn.total) * k.n;
+    const T friction_normal = options.friction_uses_clamped ? fn.total : fn.elastic;
     if constexpr (kTangential) {
-      const Vec3 f_t = Tangential::evaluate(c, k.n, k.u, k.delta, fn.elastic, friction_normal,
-                                            history, dt, options.rescale_history);
-      r.force_i += f_t;
-      const Vec3 nxf = k.n.cross(f_t); // T_i = r_i x F_t, T_j = r_j x (-F_t), r_j = -arm_j n
+      const Vec3T<T> f_t =
+          Tangential::evaluate(c, k.n, k.u, k.delta, fn.elastic, friction_normal,
+                               history + kTangentialHistory, dt, options.rescale_history);
+      r.force_i = r.force_i + f_t;
+      const Vec3T<T> nxf = cross(k.n, f_t); // T_i = r_i x F_t, T_j = r_j x (-F_t), r_j = -arm_j n
       r.torque_i = k.arm_i * nxf;
       r.torque_j = k.arm_j * nxf;
     }
     if constexpr (kRolling) {
-      const Vec3 m = Rolling::evaluate(c, k.n, k.w_rel, friction_normal, dt, k.n_roll);
-      r.torque_i += m;
-      r.torque_j -= m;
+      const Vec3T<T> m = Rolling::evaluate(c, k.n, k.w_rel, friction_normal, dt, k.n_roll);
+      r.torque_i = r.torque_i + m;
+      r.torque_j = r.torque_j - m;
     }
     return r;
+  }
+
+  // One contact with Eigen vectors (tests, tools): the same arithmetic as above.
+  ContactResult evaluate(const PairConstants& c, const ContactKinematics& k, double* history,
+                         double dt) const {
+    const ContactKinematicsT<double> kt{lanes(k.n),
+                                        k.delta,
+                                        lanes(k.u),
+                                        lanes(k.w_rel),
+                                        k.arm_i,
+                                        k.arm_j,
+                                        static_cast<double>(k.n_roll)};
+    double none[kHistory > 0 ? kHistory : 1] = {};
+    const ContactResultT<double> r = evaluate<double>(c, kt, kHistory > 0 ? history : none, dt);
+    return {eigen(r.force_i), eigen(r.torque_i), eigen(r.torque_j), r.elastic_normal};
   }
 };
 

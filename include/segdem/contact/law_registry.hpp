@@ -6,6 +6,7 @@
 #include "segdem/contact/contact_law.hpp"
 #include "segdem/scene.hpp"
 
+#include <algorithm>
 #include <string>
 #include <variant>
 
@@ -25,10 +26,26 @@ using AnyContactLaw =
     std::variant<LawHertzElastic, LawHertzDamped, LawHertzMindlin, LawHertzMindlinRolling,
                  LawDampedMindlin, LawDampedMindlinRolling>;
 
+namespace detail {
+template <class V>
+struct LawTraits;
+template <class... L>
+struct LawTraits<std::variant<L...>> {
+  static constexpr int kMaxHistory = std::max({L::kHistory...});
+};
+} // namespace detail
+
+// The widest history of any compiled law: the size of a history record.
+inline constexpr int kMaxHistory = detail::LawTraits<AnyContactLaw>::kMaxHistory;
+static_assert(kMaxHistory == LawDampedMindlinRolling::kHistory,
+              "the paper's full law should be the widest; check a new law's history width");
+
 // Throws std::invalid_argument naming the combination when it is not in the list.
 AnyContactLaw make_contact_law(const ContactSpec& spec);
 // "hertz_damped + mindlin + constant_torque", for logs.
 std::string describe(const ContactSpec& spec);
 int history_size(const AnyContactLaw& law);
+// The ghost fields the chosen law reads (the union of its policies' declarations).
+GhostFields ghost_fields(const AnyContactLaw& law);
 
 } // namespace segdem

@@ -2,31 +2,31 @@
 // M = -mu_r F_cn w_hat with the cap that keeps one step from reversing the relative rotation.
 #pragma once
 
+#include "segdem/contact/ghost_fields.hpp"
+#include "segdem/contact/lanes.hpp"
 #include "segdem/materials.hpp"
-
-#include <algorithm>
-#include <cmath>
 
 namespace segdem {
 
 struct RollingOffPolicy {
   static constexpr int kHistory = 0;
-  static Vec3 evaluate(const PairConstants&, const Vec3&, const Vec3&, double, double, int) {
-    return Vec3::Zero();
-  }
+  static constexpr GhostFields kReads{};
 };
 
 struct RollingConstantTorquePolicy {
   static constexpr int kHistory = 0;
+  static constexpr GhostFields kReads{.omega = true, .contacts = true};
   // Torque on i (j gets the negation). w_rel = omega_i - omega_j.
-  static Vec3 evaluate(const PairConstants& c, const Vec3& n, const Vec3& w_rel, double f_normal,
-                       double dt, int n_roll) {
-    const Vec3 w_t = w_rel - w_rel.dot(n) * n; // twisting part removed
-    const double w_mag = w_t.norm();
-    if (w_mag == 0) return Vec3::Zero();
-    const double cap = w_mag * c.i_eff / (dt * n_roll);
-    const double m = std::min(c.rolling_length * f_normal, cap);
-    return (-m / w_mag) * w_t;
+  template <class T>
+  static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& w_rel,
+                           const T& f_normal, double dt, const T& n_roll) {
+    const Vec3T<T> w_t = w_rel - dot(w_rel, n) * n; // twisting part removed
+    const T w_mag = lane_sqrt(dot(w_t, w_t));
+    const T cap = w_mag * c.i_eff / (T(dt) * n_roll);
+    const T m = lane_min(c.rolling_length * f_normal, cap);
+    const Vec3T<T> torque = (-m / w_mag) * w_t;
+    const Vec3T<T> zero{T(0.0), T(0.0), T(0.0)};
+    return select(w_mag == T(0.0), zero, torque); // no relative rolling, no torque
   }
 };
 

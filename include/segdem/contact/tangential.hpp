@@ -2,56 +2,70 @@
 // slip limit, tangent-stiffness damping, Coulomb sliding and history truncation.
 #pragma once
 
+#include "segdem/contact/ghost_fields.hpp"
+#include "segdem/contact/lanes.hpp"
 #include "segdem/materials.hpp"
-
-#include <Eigen/Geometry>
-#include <cmath>
 
 namespace segdem {
 
 struct TangentialOffPolicy {
   static constexpr int kHistory = 0;
-  static Vec3 evaluate(const PairConstants&, const Vec3&, const Vec3&, double, double, double,
-                       double*, double, bool) {
-    return Vec3::Zero();
-  }
+  static constexpr GhostFields kReads{};
 };
 
 struct TangentialMindlinPolicy {
   static constexpr int kHistory = 3; // delta_t, the slip displacement of i relative to j
+  static constexpr GhostFields kReads{.velocity = true, .omega = true};
 
-  // Returns the tangential force on i. `f_cap` is the normal force of the Coulomb limit (F_cn,
-  // or the clamped total by choice); the damping always uses the elastic F_cn (Table 1).
-  static Vec3 evaluate(const PairConstants& c, const Vec3& n, const Vec3& u, double delta,
-                       double f_cn, double f_cap, double* history, double dt, bool rescale) {
-    Eigen::Map<Vec3> delta_t(history);
+  // Returns the tangential force on i and updates the history `h` (kHistory lanes). `f_cap` is
+  // the normal force of the Coulomb limit (F_cn, or the clamped total by choice); the damping
+  // always uses the elastic F_cn (Table 1).
+  template <class T>
+  static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& u,
+                           const T& delta, const T& f_cn, const T& f_cap, T* h, double dt,
+                           bool rescale) {
+    Vec3T<T> delta_t{h[0], h[1], h[2]};
     // Rotate the stored displacement into the current tangent plane, then accumulate.
-    const double old_len2 = delta_t.squaredNorm();
-    delta_t -= delta_t.dot(n) * n;
-    if (rescale && old_len2 > 0) {
-      const double len2 = delta_t.squaredNorm();
-      if (len2 > 0) delta_t *= std::sqrt(old_len2 / len2);
+    const T old_len2 = dot(delta_t, delta_t);
+    delta_t = delta_t - dot(delta_t, n) * n;
+    if (rescale) {
+      const T len2 = dot(delta_t, delta_t);
+      const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
+      delta_t = select(both, lane_sqrt(old_len2 / len2) * delta_t, delta_t);
     }
-    const Vec3 u_t = u - u.dot(n) * n;
-    delta_t += u_t * dt;
+    const Vec3T<T> u_t = u - dot(u, n) * n;
+    delta_t = delta_t + T(dt) * u_t;
 
-    const double limit = c.mu * f_cap; // Coulomb force
-    const double dt_max = c.slip_ratio * delta;
-    const double len = delta_t.norm();
-    if (len == 0) return Vec3::Zero();
-    const Vec3 dir = delta_t / len;
-    if (len >= dt_max) { // gross sliding: Coulomb force, no damping, truncate the history
-      delta_t = dt_max * dir;
-      return -limit * dir;
-    }
-    const double x = len / dt_max;
-    const double s = std::sqrt(1.0 - x);
-    const double one_minus_x_15 = (1.0 - x) * s;
-    const Vec3 f_elastic = -limit * (1.0 - one_minus_x_15) * dir;
-    const Vec3 f_damp = -c.damp_t * std::sqrt(f_cn * s / dt_max) * u_t;
-    Vec3 f = f_elastic + f_damp;
-    const double mag2 = f.squaredNorm();
-    if (mag2 > limit * limit) f *= limit / std::sqrt(mag2); // safety clip (physics.md 1.4.6)
+    const T limit = c.mu * f_cap; // Coulomb force
+    const T dt_max = c.slip_ratio * delta;
+    const T len = lane_sqrt(dot(delta_t, delta_t));
+    const Vec3T<T> dir = delta_t / len; // not finite where len == 0: masked below
+
+    // Gross sliding: Coulomb force, no damping, history truncated to the slip limit.
+    const auto sliding = len >= dt_max;
+    const Vec3T<T> f_slide = (-limit) * dir;
+    const Vec3T<T> h_slide = dt_max * dir;
+
+    // Sticking: Mindlin's partial slip with tangent-stiffness damping, then the safety clip
+    // (physics.md 1.4.6). Not finite where sliding (sqrt of a negative): masked below.
+    const T x = len / dt_max;
+    const T s = lane_sqrt(T(1.0) - x);
+    const T one_minus_x_15 = (T(1.0) - x) * s;
+    const Vec3T<T> f_elastic = ((-limit) * (T(1.0) - one_minus_x_15)) * dir;
+    const Vec3T<T> f_damp = ((-c.damp_t) * lane_sqrt(f_cn * s / dt_max)) * u_t;
+    Vec3T<T> f = f_elastic + f_damp;
+    const T mag2 = dot(f, f);
+    f = select(mag2 > limit * limit, (limit / lane_sqrt(mag2)) * f, f);
+
+    const auto zero = len == T(0.0);
+    const auto slides = sliding && !zero;
+    f = select(slides, f_slide, f);
+    delta_t = select(slides, h_slide, delta_t);
+    const Vec3T<T> none{T(0.0), T(0.0), T(0.0)};
+    f = select(zero, none, f);
+    h[0] = delta_t.x;
+    h[1] = delta_t.y;
+    h[2] = delta_t.z;
     return f;
   }
 };

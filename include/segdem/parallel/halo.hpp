@@ -3,6 +3,7 @@
 // ships only the fields the active contact law reads. Messages go only to neighbouring ranks.
 #pragma once
 
+#include "segdem/contact/ghost_fields.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/parallel/decomposition.hpp"
 #include "segdem/particles.hpp"
@@ -11,13 +12,6 @@
 #include <vector>
 
 namespace segdem {
-
-// Which per-step fields ghosts need beyond the position.
-struct GhostFields {
-  bool velocity = true;
-  bool omega = true;
-  bool contacts = true;
-};
 
 class Halo {
 public:

@@ -27,9 +27,10 @@ public:
 void check_particles(const Comm& comm, const CellGrid& grid, const Particles& p, std::int64_t step,
                      double dt, double skin);
 
-// Sends owned particles (and their records, sorted by owner) to the owners of their cells.
+// Sends owned particles whose cell has another owner (and their records, aligned with the
+// owned slots) to that owner; the others keep their slots. Ghosts must have been dropped.
 // Returns the number of particles this rank sent away.
 std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
-                    std::vector<HistoryRecord>& records);
+                    ParticleRecords& records);
 
 } // namespace segdem

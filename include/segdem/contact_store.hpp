@@ -1,0 +1,70 @@
+// ContactStore: the one home of contact history. It owns the history of the contacts that touch
+// in the current force pass (pairs and walls, compact, in touching order), carries it from pass
+// to pass and across neighbour rebuilds, insertions and migration by partner id, zeroes it when
+// a contact ends, and hands out the per-particle records that migration and checkpoints move.
+// History never depends on where a particle sits in memory, so results stay bitwise identical
+// on any number of ranks. No MPI.
+#pragma once
+
+#include "segdem/contact_lists.hpp"
+#include "segdem/particles.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace segdem {
+
+class ContactStore {
+public:
+  explicit ContactStore(int width = 0) : width_(width) {}
+  int width() const { return width_; }
+
+  // --- the force pass ---------------------------------------------------------------------
+  // The candidates touching in this pass (ascending): each gets the history it had in the last
+  // pass (or from the last rebuild), a contact that begins gets zeros, and every other
+  // candidate's history is gone.
+  void select_pairs(const std::vector<std::int32_t>& touching);
+  void select_walls(const std::vector<std::int32_t>& touching);
+  // History of touching contact t of this pass (width() doubles).
+  double* pair_history(std::size_t t) { return &pair_hist_[t * width_]; }
+  double* wall_history(std::size_t t) { return &wall_hist_[t * width_]; }
+  double* pair_history_data() { return pair_hist_.data(); }
+
+  // --- rebuilds, insertions, migration, checkpoints -----------------------------------------
+  // Takes the history out of the lists into per-particle records (once: a second call before
+  // the next attach() keeps the first). Call before the particle slots change.
+  void stash(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+             const GatherList& gather, const WallList& walls);
+  // The stashed records, aligned with the owned slots; migration and sorting move them along.
+  ParticleRecords& stashed() { return stash_; }
+  bool has_stash() const { return stashed_; }
+  // Replaces the stash by checkpoint records (any order; those not owned here are dropped).
+  void stash_records(const Particles& p, const std::vector<HistoryRecord>& records);
+  // Gives the new candidate lists of a rebuild the stashed history by partner id and empties
+  // the stash. Candidates without a record start from zero.
+  void attach(const Particles& p, const PairList& pairs, const WallList& walls);
+  // Every touching contact's record, one per owned member (for checkpoints).
+  std::vector<HistoryRecord> records(const Particles& p, const PairList& pairs,
+                                     const TouchingPairs& touch, const GatherList& gather,
+                                     const WallList& walls) const;
+
+  std::size_t bytes() const;
+
+private:
+  ParticleRecords collect(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+                          const GatherList& gather, const WallList& walls) const;
+  static void carry(int width, const std::vector<std::int32_t>& touching,
+                    std::vector<std::int32_t>& slot, std::vector<std::int32_t>& previous,
+                    std::vector<double>& hist, std::vector<double>& spare);
+
+  int width_;
+  // Per candidate: where its history is in *_hist_, or -1 (none, i.e. zero).
+  std::vector<std::int32_t> pair_slot_, wall_slot_;
+  // The candidates that hold history now (so the next pass can clear their slots).
+  std::vector<std::int32_t> pair_holders_, wall_holders_;
+  std::vector<double> pair_hist_, pair_spare_, wall_hist_, wall_spare_;
+  ParticleRecords stash_;
+  bool stashed_ = false;
+};
+
+} // namespace segdem

@@ -1,0 +1,175 @@
+#include "segdem/contact_store.hpp"
+
+#include <algorithm>
+
+namespace segdem {
+
+namespace {
+
+bool record_less(const HistoryRecord& l, const HistoryRecord& r) {
+  if (l.owner != r.owner) return l.owner < r.owner;
+  if (l.partner != r.partner) return l.partner < r.partner;
+  return l.element < r.element;
+}
+
+// The record of slot i's contact with (partner, element), or nullptr. A particle has a handful
+// of records, so a scan beats any index.
+const HistoryRecord* find(const ParticleRecords& r, std::size_t i, ParticleId partner,
+                          std::int32_t element) {
+  for (auto q = r.offset[i]; q < r.offset[i + 1]; ++q) {
+    const HistoryRecord& h = r.records[static_cast<std::size_t>(q)];
+    if (h.partner == partner && h.element == element) return &h;
+  }
+  return nullptr;
+}
+
+} // namespace
+
+void ContactStore::carry(int w, const std::vector<std::int32_t>& touching,
+                         std::vector<std::int32_t>& slot, std::vector<std::int32_t>& holders,
+                         std::vector<double>& hist, std::vector<double>& spare) {
+  const auto uw = static_cast<std::size_t>(w);
+  spare.resize(touching.size() * uw);
+  for (std::size_t t = 0; t < touching.size(); ++t) {
+    const std::int32_t s = slot[static_cast<std::size_t>(touching[t])];
+    double* to = &spare[t * uw];
+    if (s >= 0) {
+      std::copy_n(&hist[static_cast<std::size_t>(s) * uw], uw, to);
+    } else {
+      std::fill_n(to, uw, 0.0); // a contact that begins has no history
+    }
+  }
+  for (std::int32_t k : holders) slot[static_cast<std::size_t>(k)] = -1; // ended or moved
+  for (std::size_t t = 0; t < touching.size(); ++t)
+    slot[static_cast<std::size_t>(touching[t])] = static_cast<std::int32_t>(t);
+  holders = touching;
+  hist.swap(spare);
+}
+
+void ContactStore::select_pairs(const std::vector<std::int32_t>& touching) {
+  if (width_ > 0) carry(width_, touching, pair_slot_, pair_holders_, pair_hist_, pair_spare_);
+}
+
+void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
+  if (width_ > 0) carry(width_, touching, wall_slot_, wall_holders_, wall_hist_, wall_spare_);
+}
+
+ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
+                                      const TouchingPairs& touch, const GatherList& gather,
+                                      const WallList& walls) const {
+  ParticleRecords out;
+  const std::size_t n = p.n_owned;
+  out.offset.assign(n + 1, 0);
+  if (width_ == 0) return out;
+  // Lists of an earlier particle set (nothing computed since the last change) hold nothing.
+  const bool have_pairs = gather.offset.size() == n + 1 && touch.size() > 0;
+  const bool have_walls = walls.offset.size() == n + 1;
+  const auto uw = static_cast<std::size_t>(width_);
+  for (std::size_t i = 0; i < n; ++i) {
+    HistoryRecord rec{};
+    rec.owner = p.id[i];
+    if (have_pairs) {
+      for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
+        const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
+        const auto t = static_cast<std::size_t>(GatherList::touching_of(e));
+        const auto k = static_cast<std::size_t>(touch.pair[t]);
+        rec.partner = p.id[static_cast<std::size_t>(GatherList::is_a(e) ? pairs.b[k] : pairs.a[k])];
+        rec.element = 0;
+        std::copy_n(&pair_hist_[t * uw], uw, rec.value);
+        out.records.push_back(rec);
+      }
+    }
+    if (have_walls) {
+      for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
+        const std::int32_t t = walls.slot[static_cast<std::size_t>(k)];
+        if (t < 0) continue;
+        rec.partner = wall_partner(walls.wall[static_cast<std::size_t>(k)]);
+        rec.element = walls.element[static_cast<std::size_t>(k)];
+        std::copy_n(&wall_hist_[static_cast<std::size_t>(t) * uw], uw, rec.value);
+        out.records.push_back(rec);
+      }
+    }
+    out.offset[i + 1] = static_cast<std::int32_t>(out.records.size());
+  }
+  return out;
+}
+
+void ContactStore::stash(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+                         const GatherList& gather, const WallList& walls) {
+  if (stashed_) return;
+  stash_ = collect(p, pairs, touch, gather, walls);
+  stashed_ = true;
+}
+
+void ContactStore::stash_records(const Particles& p, const std::vector<HistoryRecord>& records) {
+  std::vector<std::pair<ParticleId, std::int32_t>> slot_of(p.n_owned);
+  for (std::size_t i = 0; i < p.n_owned; ++i) slot_of[i] = {p.id[i], static_cast<std::int32_t>(i)};
+  std::sort(slot_of.begin(), slot_of.end());
+  std::vector<std::int32_t> owner_slot(records.size(), -1);
+  stash_.offset.assign(p.n_owned + 1, 0);
+  for (std::size_t r = 0; r < records.size(); ++r) {
+    const auto it = std::lower_bound(slot_of.begin(), slot_of.end(),
+                                     std::make_pair(records[r].owner, std::int32_t{-1}));
+    if (it == slot_of.end() || it->first != records[r].owner) continue; // owned elsewhere
+    owner_slot[r] = it->second;
+    ++stash_.offset[static_cast<std::size_t>(it->second) + 1];
+  }
+  for (std::size_t i = 0; i < p.n_owned; ++i) stash_.offset[i + 1] += stash_.offset[i];
+  stash_.records.resize(static_cast<std::size_t>(stash_.offset.back()));
+  std::vector<std::int32_t> fill(stash_.offset.begin(), stash_.offset.end() - 1);
+  for (std::size_t r = 0; r < records.size(); ++r)
+    if (owner_slot[r] >= 0)
+      stash_.records[static_cast<std::size_t>(fill[static_cast<std::size_t>(owner_slot[r])]++)] =
+          records[r];
+  stashed_ = true;
+}
+
+void ContactStore::attach(const Particles& p, const PairList& pairs, const WallList& walls) {
+  const auto uw = static_cast<std::size_t>(width_);
+  pair_slot_.assign(pairs.size(), -1);
+  wall_slot_.assign(walls.size(), -1);
+  pair_holders_.clear();
+  wall_holders_.clear();
+  pair_hist_.clear();
+  wall_hist_.clear();
+  if (width_ > 0 && stashed_) {
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto ia = static_cast<std::size_t>(pairs.a[k]),
+                 ib = static_cast<std::size_t>(pairs.b[k]);
+      const HistoryRecord* rec =
+          ia < p.n_owned ? find(stash_, ia, p.id[ib], 0) : find(stash_, ib, p.id[ia], 0);
+      if (!rec) continue;
+      pair_slot_[k] = static_cast<std::int32_t>(pair_holders_.size());
+      pair_holders_.push_back(static_cast<std::int32_t>(k));
+      pair_hist_.insert(pair_hist_.end(), rec->value, rec->value + uw);
+    }
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+      const HistoryRecord* rec = find(stash_, static_cast<std::size_t>(walls.particle[k]),
+                                      wall_partner(walls.wall[k]), walls.element[k]);
+      if (!rec) continue;
+      wall_slot_[k] = static_cast<std::int32_t>(wall_holders_.size());
+      wall_holders_.push_back(static_cast<std::int32_t>(k));
+      wall_hist_.insert(wall_hist_.end(), rec->value, rec->value + uw);
+    }
+  }
+  stash_.clear();
+  stashed_ = false;
+}
+
+std::vector<HistoryRecord> ContactStore::records(const Particles& p, const PairList& pairs,
+                                                 const TouchingPairs& touch,
+                                                 const GatherList& gather,
+                                                 const WallList& walls) const {
+  std::vector<HistoryRecord> out =
+      stashed_ ? stash_.records : collect(p, pairs, touch, gather, walls).records;
+  std::sort(out.begin(), out.end(), record_less); // the same file on any rank count
+  return out;
+}
+
+std::size_t ContactStore::bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(pair_slot_) + b(wall_slot_) + b(pair_holders_) + b(wall_holders_) + b(pair_hist_) +
+         b(pair_spare_) + b(wall_hist_) + b(wall_spare_) + b(stash_.offset) + b(stash_.records);
+}
+
+} // namespace segdem
