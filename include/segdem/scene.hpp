@@ -120,6 +120,9 @@ struct ParticleSpec {
   Vec3 position = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();
   Vec3 omega = Vec3::Zero();
+  // Accept an overlap with earlier explicit particles (tests of the contact law only: two
+  // coincident spheres have no contact normal and give NaN).
+  bool allow_overlap = false;
 };
 
 struct TimeSpec {

@@ -124,6 +124,12 @@ double OutputSchedule::checkpoint(const Simulation& sim) {
   return std::chrono::duration<double>(last_wall_checkpoint_ - t0).count();
 }
 
+bool OutputSchedule::writes_at(std::int64_t step) const {
+  return (snapshot_every_ > 0 && step % snapshot_every_ == 0) ||
+         (checkpoint_every_ > 0 && step % checkpoint_every_ == 0) ||
+         (checkpoint_wall_ > 0 && step % 20 == 0);
+}
+
 double OutputSchedule::after_step(const Simulation& sim) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t step = sim.step_index();

@@ -1,5 +1,6 @@
 #include "segdem/app/commands.hpp"
 #include "segdem/app/output_schedule.hpp"
+#include "segdem/app/state_check.hpp"
 #include "segdem/app/stop_conditions.hpp"
 #include "segdem/io/checkpoint.hpp"
 #include "segdem/io/deck.hpp"
@@ -8,6 +9,8 @@
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/simulation.hpp"
 
+#include <charconv>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +22,8 @@ namespace segdem {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr std::int64_t kFiniteCheckEvery = 10; // steps
 
 // Thrown for a problem with the user's request (exit 2, no run).
 struct UsageError : std::runtime_error {
@@ -38,7 +43,8 @@ void remove_run_outputs(const std::string& dir) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
     const bool ours = name.rfind("snap_", 0) == 0 || name.rfind("checkpoint_", 0) == 0 ||
-                      name.rfind("final", 0) == 0 || name == "particles.xdmf";
+                      name.rfind("final", 0) == 0 || name.rfind("nonfinite_", 0) == 0 ||
+                      name == "particles.xdmf" || name == kDeckChangesFile;
     if (ours && entry.is_regular_file()) fs::remove(entry.path());
   }
 }
@@ -100,18 +106,143 @@ CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir, 
                    (notes.empty() ? std::string() : ":\n" + notes));
 }
 
-void check_resumable(const CheckpointData& c, const Scene& scene, const RunOptions& opt) {
+// Returns the physics changes the user allowed with --allow-deck-change (empty: none).
+std::vector<std::string> check_resumable(const CheckpointData& c, const Scene& scene,
+                                         const RunOptions& opt) {
   std::vector<std::string> allowed = kNonPhysicsKeys;
   allowed.insert(allowed.end(), opt.allow_deck_change.begin(), opt.allow_deck_change.end());
   const std::vector<std::string> diff =
       deck_differences(c.header.deck_text, scene.resolved_toml, allowed);
-  if (diff.empty()) return;
+  if (diff.empty())
+    return deck_differences(c.header.deck_text, scene.resolved_toml, kNonPhysicsKeys);
   std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
                     " differs from the one the checkpoint was written with:\n";
   for (const std::string& d : diff) msg += "  " + d + "\n";
   msg += "(time.duration, output.* and checkpoint.* may change freely; allow another key with "
          "--allow-deck-change KEY)";
   throw UsageError(msg);
+}
+
+// The shortest text that reads back as the same double.
+std::string num(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// A resume that changes the physics deliberately (--allow-deck-change) is recorded in
+// RUN/deck_changes.toml, so that segdem-merge accepts snapshots on both sides of the change
+// (and records it in the merged file). Rank 0 appends one [[change]]; written whole to a .part
+// file and renamed, so an earlier record is never lost.
+void record_deck_change(const std::string& dir, std::int64_t step, const std::string& old_deck,
+                        const std::string& new_deck, const std::vector<std::string>& allowed,
+                        const std::vector<std::string>& differences) {
+  const fs::path path = fs::path(dir) / kDeckChangesFile;
+  std::string text;
+  if (fs::exists(path)) {
+    std::ifstream in(path);
+    std::ostringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  } else {
+    text = "# Deliberate deck changes of this run (segdem run --resume --allow-deck-change).\n"
+           "# segdem-merge accepts a change of deck_sha256 between snapshots only if it is here.\n";
+  }
+  text += "\n[[change]]\nstep = " + std::to_string(step) +
+          "\nfrom_deck_sha256 = " + toml_string(physics_fingerprint(old_deck)) +
+          "\nto_deck_sha256 = " + toml_string(physics_fingerprint(new_deck)) + "\nallowed = [";
+  for (std::size_t k = 0; k < allowed.size(); ++k)
+    text += (k ? ", " : "") + toml_string(allowed[k]);
+  text += "]\ndifferences = [";
+  for (std::size_t k = 0; k < differences.size(); ++k)
+    text += (k ? ", " : "") + toml_string(differences[k]);
+  text += "]\n";
+  const std::string part = path.string() + ".part";
+  {
+    std::ofstream out(part, std::ios::trunc);
+    out << text;
+    if (!out) throw UsageError("cannot write " + part);
+  }
+  fs::rename(part, path);
+}
+
+// The --set overrides a run was started (or last resumed) with, from the comments of the
+// resolved deck stored in its checkpoint ("# override: --set key=value").
+std::vector<std::string> recorded_overrides(const std::string& resolved) {
+  std::vector<std::string> out;
+  std::istringstream in(resolved);
+  const std::string tag = "# override: --set ";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(tag, 0) == 0) out.push_back(line.substr(tag.size()));
+  return out;
+}
+
+std::string set_args(const std::vector<std::string>& overrides) {
+  std::string out;
+  for (const std::string& o : overrides) {
+    const bool plain = o.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789_.=+-[]") == std::string::npos;
+    std::string quoted = "'";
+    for (char c : o) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    out += " --set " + (plain ? o : quoted + "'");
+  }
+  return out;
+}
+
+// Stops the run on a non-finite state: writes what there is (with forces) for a post-mortem,
+// never a checkpoint or a final state, and throws on every rank.
+[[noreturn]] void stop_non_finite(const Simulation& sim, const std::string& dir,
+                                  const NonFiniteParticle& bad, const char* when) {
+  char name[64];
+  std::snprintf(name, sizeof name, "nonfinite_step_%09lld.h5",
+                static_cast<long long>(sim.step_index()));
+  const std::string path = (fs::path(dir) / name).string();
+  std::vector<std::string> names;
+  for (const SpeciesSpec& sp : sim.scene().species) names.push_back(sp.name);
+  std::string written = "the last state written to " + path;
+  try {
+    SnapshotOptions opt;
+    opt.forces = true;
+    write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim), opt);
+  } catch (const std::exception& e) {
+    written = "could not write the last state to " + path + ": " + e.what();
+  }
+  std::ostringstream msg;
+  msg << "the state is not finite at step " << sim.step_index() << " (t = " << sim.time() << " s, "
+      << when << "): " << describe(bad, names)
+      << ". The run stops: nothing after this step can be trusted. Likely causes: particles "
+         "that start overlapping or coincident, dt too large for the stiffest contact, or "
+         "absurd material values. "
+      << written << "; the checkpoints and snapshots written before are kept.";
+  throw NonFiniteStateError(msg.str());
+}
+
+void check_finite(const Simulation& sim, const std::string& dir, const char* when) {
+  if (const auto bad = find_non_finite(sim.particles(), sim.comm()))
+    stop_non_finite(sim, dir, *bad, when);
+}
+
+std::string set_args(const std::vector<std::string>& overrides);
+
+void log_complete(std::ostream& log, const std::string& dir, const std::string& at,
+                  const Scene& scene, const RunOptions& opt) {
+  std::vector<std::string> keep; // every override but the duration, which the hint replaces
+  for (const std::string& o : opt.overrides)
+    if (o.rfind("time.duration=", 0) != 0) keep.push_back(o);
+  log << "run " << dir << " is already complete: " << at
+      << ", the end of time.duration = " << num(scene.time.duration)
+      << " s; nothing to do, nothing written.\n"
+      << "To run it longer: segdem run " << opt.deck << " --resume " << dir
+      << set_args(keep) << " --set time.duration=<a longer time in s>\n";
 }
 
 // A resumed run that reaches its end again keeps the earlier final state under its step.
@@ -160,9 +291,12 @@ int run(const RunOptions& opt, const Comm& comm) {
   const double walltime = opt.walltime.empty() ? 0.0 : parse_walltime(opt.walltime);
   std::optional<CheckpointData> restart;
   std::string restart_path;
+  std::vector<std::string> deck_change;
+  std::vector<std::string> earlier_overrides;
   if (resuming) {
     restart = load_newest_checkpoint(comm, dir, restart_path);
-    check_resumable(*restart, scene, opt);
+    deck_change = check_resumable(*restart, scene, opt);
+    earlier_overrides = recorded_overrides(restart->header.deck_text);
   } else {
     prepare_new_output_dir(comm, dir, opt.overwrite);
   }
@@ -171,8 +305,26 @@ int run(const RunOptions& opt, const Comm& comm) {
   OutputSchedule output(sim, dir);
   if (restart) {
     const CheckpointHeader& h = restart->header;
+    // Nothing to do, or less than nothing: say so and write nothing (a complete run resumed by
+    // a job chain exits 0; a duration behind the checkpoint is a mistake, exit 2).
+    const std::int64_t n_end = sim.steps_total();
+    std::ostringstream at;
+    at << "its newest checkpoint " << restart_path << " is at step " << h.step << " (t = " << h.time
+       << " s)";
+    if (h.step > n_end)
+      throw UsageError("--resume " + dir + ": time.duration = " + num(scene.time.duration) +
+                       " s ends at step " + std::to_string(n_end) + ", before " + at.str() +
+                       ": nothing would run; expected time.duration > " + num(h.time) +
+                       " s (--set time.duration=...)");
+    if (h.step == n_end) {
+      if (comm.is_root()) log_complete(std::cout, dir, at.str(), scene, opt);
+      return 0;
+    }
     sim.restore(h.step, h.next_id, h.expected, h.feed, restart->particles, restart->records);
     output.resume_from(h, restart_path, comm);
+    if (!deck_change.empty() && comm.is_root())
+      record_deck_change(dir, h.step, h.deck_text, scene.resolved_toml, opt.allow_deck_change,
+                         deck_change);
     restart.reset(); // free the global copy
   }
   if (comm.is_root()) {
@@ -183,18 +335,40 @@ int run(const RunOptions& opt, const Comm& comm) {
                 << "(enlarge pack.lo/pack.hi or raise pack.max_attempts)\n";
     print_header(sim, log);
     if (resuming) log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
+    for (const std::string& d : deck_change)
+      log << "deck change allowed (--allow-deck-change), recorded in "
+          << (fs::path(dir) / kDeckChangesFile).string() << ": " << d << "\n";
+    std::vector<std::string> dropped;
+    for (const std::string& o : earlier_overrides)
+      if (std::find(opt.overrides.begin(), opt.overrides.end(), o) == opt.overrides.end())
+        dropped.push_back(o);
+    if (!dropped.empty())
+      std::cerr << "warning: the checkpoint was written by a run with" << set_args(dropped)
+                << ", which this resume does not repeat: the deck's value is used (repeat the "
+                   "--set to keep it)\n";
     log << "resolved deck:\n" << scene.resolved_toml << "\n";
     if (!resuming) std::ofstream(fs::path(dir) / "deck.resolved.toml") << scene.resolved_toml;
   }
   StopConditions stop(dir, walltime);
   Progress progress(sim, log, scene.output.progress_interval);
   const std::int64_t n = sim.steps_total();
+  check_finite(sim, dir, "in the initial state");
   if (!resuming && scene.output.snapshot_interval > 0) output.snapshot(sim); // the initial state
   StopReason reason = StopReason::None;
   bool shortfall_warned = false;
   while (sim.step_index() < n) {
-    sim.step();
+    try {
+      sim.step();
+    } catch (const LostParticleError&) {
+      // NaN or inf positions look like lost particles: name the real cause when it is that.
+      check_finite(sim, dir, "found while a particle was reported lost");
+      throw;
+    }
     progress.maybe_print(sim);
+    // Every 10 steps and before anything is written: a scan of the owned particles, about 1 ns
+    // per particle (0.05 % of a step at 10 steps; see state_check.cpp).
+    const std::int64_t k = sim.step_index();
+    if (k % kFiniteCheckEvery == 0 || output.writes_at(k)) check_finite(sim, dir, "periodic check");
     {
       ScopedPhase t(sim.timers(), Phase::Output);
       output.after_step(sim);
@@ -204,6 +378,17 @@ int run(const RunOptions& opt, const Comm& comm) {
   }
   progress.print_now(sim);
   const double wall = progress.elapsed();
+  check_finite(sim, dir, "before the last checkpoint");
+  if (reason == StopReason::StopFile && comm.is_root()) {
+    // Honoured: a STOP file left behind would stop every later --resume again.
+    const std::string stop_file = (fs::path(dir) / "STOP").string();
+    std::error_code ec;
+    fs::rename(stop_file, stop_file + ".honoured", ec);
+    log << (ec ? "could not rename the STOP file " + stop_file + ": " + ec.message() +
+                     "; remove it before resuming"
+               : "the STOP file was honoured and renamed to " + stop_file + ".honoured")
+        << "\n";
+  }
   {
     ScopedPhase t(sim.timers(), Phase::Output);
     stop.note_checkpoint_seconds(output.checkpoint(sim)); // before the final state, never after
@@ -226,7 +411,7 @@ int run(const RunOptions& opt, const Comm& comm) {
     if (reason != StopReason::None)
       log << "stopped at step " << sim.step_index() << " by " << describe(reason) << "; checkpoint "
           << output.last_checkpoint() << "; continue with: segdem run " << opt.deck << " --resume "
-          << dir << "\n";
+          << dir << set_args(opt.overrides) << "\n";
     else
       log << "final state: " << (fs::path(dir) / "final.h5").string() << "\n";
   }
@@ -248,6 +433,9 @@ int run_command(const RunOptions& opt) {
   } catch (const std::invalid_argument& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const NonFiniteStateError& e) {
+    if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 3;
   } catch (const LostParticleError& e) {
     if (std::string(e.what()).size() > 0) std::cerr << "error: " << e.what();
     return 3;

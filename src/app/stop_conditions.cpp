@@ -10,7 +10,14 @@ namespace segdem {
 
 namespace {
 volatile std::sig_atomic_t g_signalled = 0;
-extern "C" void on_stop_signal(int) {
+// The first signal asks for a checkpoint at the next step boundary; a second one, while that
+// is still pending (a long step, a long write), is not asked twice: it ends the process at once.
+extern "C" void on_stop_signal(int sig) {
+  if (g_signalled) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
   g_signalled = 1;
 }
 } // namespace

@@ -23,6 +23,10 @@ constexpr int kMaxSpecies = 8;
 constexpr double kFractionTolerance = 1e-9;
 constexpr double kStableDtFraction = 0.5; // dt above this many t_R(min) is an error
 constexpr double kUsualDtFraction = 0.2;  // ... and above this many a warning
+// duration / dt: beyond 1e12 steps no run can finish (days even for a single particle), and the
+// step counter (int64) would overflow near 9.2e18 (1e30 steps ran 0 steps and "finished").
+constexpr double kMaxSteps = 1e12;
+constexpr std::uintmax_t kMaxDeckBytes = std::uintmax_t(16) << 20; // 16 MiB
 
 void read_run(const Table& root, Scene& s) {
   const Table t = section(root, "run", kRunKeys);
@@ -147,6 +151,20 @@ void check_dt_limit(const Table& t, Scene& s, double t_r, const std::string& spe
   }
 }
 
+// The number of steps must fit what a run can do. The message points at the key the user set
+// last (a --set of time.dt or time.duration), else at duration.
+void check_step_count(const Table& t, const Scene& s) {
+  const TimeSpec& ts = s.time;
+  const double steps = ts.duration / ts.dt;
+  if (std::isfinite(steps) && steps <= kMaxSteps) return;
+  std::string key = "duration";
+  for (const Override& o : t.context().overrides())
+    if (o.key == "time.duration" || (o.key == "time.dt" && !ts.dt_auto)) key = o.key.substr(5);
+  t.fail_value(key, "time.duration / time.dt = " + shortest(ts.duration) + " s / " +
+                        shortest(ts.dt) + " s = " + approx(steps) + " steps: expected at most " +
+                        approx(kMaxSteps) + " steps (lengthen time.dt or shorten time.duration)");
+}
+
 void read_time(const Table& root, Scene& s) {
   require_section(root, "time", "[time] (duration = simulated time in s; dt)");
   const Table t = section(root, "time", kTimeKeys);
@@ -167,6 +185,7 @@ void read_time(const Table& root, Scene& s) {
   ts.dt = ts.dt_auto ? ts.rayleigh_fraction * t_r
                      : t.real("dt", positive("time step in s, or \"auto\""));
   check_dt_limit(t, s, t_r, s.species[static_cast<std::size_t>(stiffest)].name);
+  check_step_count(t, s);
 }
 
 void read_neighbor(const Table& root, Scene& s) {
@@ -220,6 +239,19 @@ std::string read_text(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     fail("cannot open deck '" + path + "': " + std::strerror(EISDIR));
+  // A device or a pipe (/dev/zero, /dev/urandom) would be read forever: only regular files, and
+  // only of a size a deck can have.
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    fail("cannot read deck '" + path +
+         "': not a regular file (a device, pipe or socket): " + "expected a TOML file");
+  if (!ec && std::filesystem::is_regular_file(status)) {
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxDeckBytes)
+      fail("cannot read deck '" + path + "': " + std::to_string(size) +
+           " bytes: expected a deck of at most " + std::to_string(kMaxDeckBytes >> 20) +
+           " MiB (a deck is a few kB)");
+  }
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot open deck '" + path + "': " + std::strerror(errno ? errno : ENOENT));

@@ -10,6 +10,15 @@ namespace segdem::deck {
 
 namespace {
 
+// Placement attempts. A feed event gives up on the first particle that cannot be placed (the
+// rest is owed to the next event), so beyond a few thousand attempts a full region only costs
+// time: 1e9 attempts against a blocked inlet kept one event busy for minutes, deaf to SIGTERM.
+// 10,000 attempts find a place with 99.99 % certainty wherever one in 1,000 random points is
+// free, and bound an event against a full region to well under a second. The one-shot pack
+// gets more (it also gives up at the first failure, once).
+constexpr std::int64_t kMaxFeedAttempts = 10'000;
+constexpr std::int64_t kMaxPackAttempts = 1'000'000;
+
 constexpr char kAxisNames[] = "xyz";
 
 // Repeated normalisation in floating point need not settle: v/|v| divided by its own norm can
@@ -205,6 +214,26 @@ void read_feed_targets(const Table& t, FeedSpec& f) {
                "stops), got neither");
 }
 
+// Two explicit particles that overlap start with a huge contact force, and two at the same
+// position have no contact normal at all (NaN from the first step): refuse both, unless the
+// later one opts in with allow_overlap = true.
+void check_no_overlap(const Table& t, const Scene& s, const ParticleSpec& p,
+                      const std::vector<Table>& earlier) {
+  const double r = 0.5 * s.species[static_cast<std::size_t>(p.species)].diameter;
+  for (std::size_t j = 0; j < earlier.size(); ++j) {
+    const ParticleSpec& q = s.particles[j];
+    const double rq = 0.5 * s.species[static_cast<std::size_t>(q.species)].diameter;
+    const double d = (p.position - q.position).norm();
+    if (d >= (r + rq) * (1 - 1e-12)) continue;
+    const std::string what = d == 0 ? "at the same position as particle[" + std::to_string(j) + "]"
+                                    : "overlaps particle[" + std::to_string(j) + "] (" +
+                                          earlier[j].quoted("position") + "): centre distance " +
+                                          approx(d) + " m < sum of radii " + approx(r + rq) + " m";
+    t.fail_value("position", what + ": expected explicit particles not to overlap (set "
+                                    "allow_overlap = true in this [[particle]] to accept it)");
+  }
+}
+
 } // namespace
 
 void read_walls(const Table& root, Scene& s) {
@@ -239,8 +268,8 @@ void read_feed(const Table& root, Scene& s) {
   f.start_time = t.real("start_time", non_negative("simulated time when feeding starts, s"), 0.0);
   f.interval = t.real("interval", positive("simulated s between insertion events"), 20 * s.time.dt);
   read_feed_targets(t, f);
-  f.max_attempts = static_cast<int>(
-      t.integer("max_attempts", {1, INT_MAX, "placement attempts per particle per event"}, 50));
+  f.max_attempts = static_cast<int>(t.integer(
+      "max_attempts", {1, kMaxFeedAttempts, "placement attempts per particle per event"}, 50));
   check_feed_in_domain(t, s);
   check_feed_enclosed(t, s);
 }
@@ -257,13 +286,14 @@ void read_pack(const Table& root, Scene& s) {
     t.fail_value("hi", "expected hi > lo in every component (pack.lo = " + vec_text(p.lo) + ")");
   check_box_in_domain(t, "lo", "hi", "the pack box", p.lo, p.hi, s);
   p.max_attempts = static_cast<int>(
-      t.integer("max_attempts", {1, INT_MAX, "placement attempts per particle"}, 200));
+      t.integer("max_attempts", {1, kMaxPackAttempts, "placement attempts per particle"}, 200));
   p.velocity = t.vec3("velocity", "initial velocity of packed particles, m/s", Vec3::Zero());
 }
 
 void read_particles(const Table& root, Scene& s) {
   std::vector<std::string_view> names;
   for (const SpeciesSpec& sp : s.species) names.push_back(sp.name);
+  std::vector<Table> tables; // of the particles read so far
   for (Table t : root.tables("particle")) {
     t.expect_keys(kParticleKeys);
     ParticleSpec p;
@@ -280,7 +310,10 @@ void read_particles(const Table& root, Scene& s) {
     const Vec3 reach(r, r, r);
     check_box_in_domain(t, "position", "position", "the particle", p.position - reach,
                         p.position + reach, s, " (radius " + approx(r) + " m)");
+    p.allow_overlap = t.boolean("allow_overlap", false);
+    if (!p.allow_overlap) check_no_overlap(t, s, p, tables);
     s.particles.push_back(p);
+    tables.push_back(t);
   }
 }
 

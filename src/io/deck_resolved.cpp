@@ -180,6 +180,7 @@ void write_particles(Writer& w, const Scene& s) {
     w.key("position", vector(p.position));
     w.key("velocity", vector(p.velocity));
     w.key("omega", vector(p.omega));
+    if (p.allow_overlap) w.key("allow_overlap", "true"); // written only when set
   }
 }
 

@@ -51,7 +51,8 @@ inline constexpr std::string_view kAnyFeedKeys[]{
     "region_height", "mass_rate",   "velocity",    "start_time", "interval",
     "target_count",  "target_mass", "max_attempts"};
 inline constexpr std::string_view kPackKeys[]{"count", "lo", "hi", "max_attempts", "velocity"};
-inline constexpr std::string_view kParticleKeys[]{"species", "position", "velocity", "omega"};
+inline constexpr std::string_view kParticleKeys[]{"species", "position", "velocity", "omega",
+                                                  "allow_overlap"};
 inline constexpr std::string_view kTimeKeys[]{"dt", "rayleigh_fraction", "duration",
                                               "allow_large_dt"};
 inline constexpr std::string_view kNeighborKeys[]{"skin", "cell_size"};

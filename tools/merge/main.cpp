@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cout << "merged " << r.snapshots << " snapshots, " << r.particles << " particles";
     if (!r.skipped.empty()) std::cout << " (" << r.skipped.size() << " skipped)";
+    if (!r.deck_changes.empty())
+      std::cout << " across " << r.deck_changes.size()
+                << " recorded deck change(s), kept in /parameters/deck@deck_changes";
     std::cout << " -> " << r.output << " + " << r.xdmf << " in " << std::fixed
               << std::setprecision(2) << s << " s\n";
     return 0;

@@ -3,6 +3,7 @@
 // Layout and fill values: docs/reading-output.md.
 #pragma once
 
+#include "segdem/io/deck_diff.hpp"
 #include "segdem/types.hpp"
 
 #include <cstdint>
@@ -55,12 +56,17 @@ struct RunIndex {
   bool forces = false;              // every snapshot has force and torque
   bool some_forces = false;         // at least one has
   std::vector<std::string> skipped; // with skip_bad: "path: reason"
+  // Deliberate deck changes of the run (resumes with --allow-deck-change, recorded by segdem in
+  // RUN_DIR/deck_changes.toml) that the snapshots cross: "step S: key: old -> new", in order.
+  std::vector<std::string> deck_changes;
+  std::vector<std::string> deck_sha256s; // every deck hash of the snapshots, in step order
 };
 
 struct MergeReport {
   std::string output, xdmf;
   std::size_t snapshots = 0, particles = 0;
   std::vector<std::string> skipped;
+  std::vector<std::string> deck_changes;
 };
 
 // First pass: finds RUN_DIR/snap_NNNNNN.h5 (warning about .part files), validates each file and

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <regex>
 #include <set>
+#include <toml++/toml.h>
 #include <unordered_map>
 
 namespace segdem::merge {
@@ -52,9 +53,51 @@ std::vector<std::string> find_snapshots(const std::string& dir, std::ostream& wa
   return found;
 }
 
+// A deck change segdem recorded when a resume was allowed one (--allow-deck-change).
+struct DeckChange {
+  std::int64_t step = 0;
+  std::string from, to; // deck_sha256 before and after
+  std::vector<std::string> differences;
+};
+
+std::vector<DeckChange> read_deck_changes(const std::string& dir) {
+  const fs::path path = fs::path(dir) / kDeckChangesFile;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return {};
+  std::vector<DeckChange> out;
+  try {
+    const toml::table t = toml::parse_file(path.string());
+    const toml::array* changes = t["change"].as_array();
+    if (!changes) return {};
+    for (const toml::node& n : *changes) {
+      const toml::table* c = n.as_table();
+      if (!c) continue;
+      DeckChange d;
+      d.step = (*c)["step"].value_or(std::int64_t(0));
+      d.from = (*c)["from_deck_sha256"].value_or(std::string());
+      d.to = (*c)["to_deck_sha256"].value_or(std::string());
+      if (const toml::array* diff = (*c)["differences"].as_array())
+        for (const toml::node& x : *diff) d.differences.push_back(x.value_or(std::string()));
+      out.push_back(std::move(d));
+    }
+  } catch (const toml::parse_error& e) {
+    throw MergeError("'" + path.string() +
+                     "': cannot read the record of deck changes: " + std::string(e.description()));
+  }
+  return out;
+}
+
+const DeckChange* recorded_change(const std::vector<DeckChange>& changes, const std::string& from,
+                                  const std::string& to) {
+  for (const DeckChange& c : changes)
+    if (c.from == from && c.to == to) return &c;
+  return nullptr;
+}
+
 // Pass 1a: headers, in step order, with the run-level checks (step, time, deck hash).
 std::vector<SnapshotEntry> read_headers(const std::vector<std::string>& files, RunIndex& index,
-                                        BadInput& bad) {
+                                        BadInput& bad, const std::string& run_dir, bool skip_bad) {
+  const std::vector<DeckChange> changes = read_deck_changes(run_dir);
   struct Header {
     SnapshotEntry entry;
     SnapshotData data;
@@ -74,13 +117,38 @@ std::vector<SnapshotEntry> read_headers(const std::vector<std::string>& files, R
                    [](const Header& a, const Header& b) { return a.entry.step < b.entry.step; });
   std::vector<SnapshotEntry> kept;
   const Header* first = nullptr;
-  for (Header& h : headers) {
+  const Header* last = nullptr; // the last kept one
+  for (std::size_t i = 0; i < headers.size(); ++i) {
+    Header& h = headers[i];
     const SnapshotEntry& e = h.entry;
-    if (first && h.data.meta.deck_sha256 != first->data.meta.deck_sha256) {
-      bad("'" + e.path + "': deck_sha256 " + h.data.meta.deck_sha256 + " differs from " +
-          first->data.meta.deck_sha256 + " of '" + first->entry.path +
-          "' (a snapshot of another run or another deck)");
-      continue;
+    const std::string& sha = h.data.meta.deck_sha256;
+    if (last && sha != last->data.meta.deck_sha256) {
+      const std::string& before = last->data.meta.deck_sha256;
+      if (const DeckChange* c = recorded_change(changes, before, sha)) {
+        std::string what = "step " + std::to_string(c->step) + " (from '" +
+                           fs::path(e.path).filename().string() + "' on):";
+        for (const std::string& d : c->differences) what += " " + d + ";";
+        if (c->differences.empty()) what += " deck_sha256 " + before + " -> " + sha;
+        index.deck_changes.push_back(what);
+        index.deck_sha256s.push_back(sha);
+      } else {
+        std::size_t later = 0; // the snapshots after this one that share its deck
+        while (i + 1 + later < headers.size() &&
+               headers[i + 1 + later].data.meta.deck_sha256 == sha)
+          ++later;
+        const std::string message =
+            "'" + e.path + "': deck_sha256 " + sha + " differs from " + before + " of '" +
+            last->entry.path + "', and " + std::string(fs::path(run_dir) / kDeckChangesFile) +
+            " records no such change (a snapshot of another run or another deck)";
+        if (skip_bad && later > 0)
+          throw MergeError(message + "; " + std::to_string(later) +
+                           " later snapshots share its deck: the run's deck changed at step " +
+                           std::to_string(e.step) +
+                           ", and --skip-bad leaves out single bad snapshots, not the rest of a "
+                           "run (resume with --allow-deck-change KEY records a deliberate change)");
+        bad(message);
+        continue;
+      }
     }
     if (!kept.empty() && e.step == kept.back().step) {
       bad("'" + e.path + "': step " + std::to_string(e.step) + " is also the step of '" +
@@ -97,6 +165,7 @@ std::vector<SnapshotEntry> read_headers(const std::vector<std::string>& files, R
       first = &h;
       index.deck_text = h.data.meta.deck_text;
       index.deck_sha256 = h.data.meta.deck_sha256;
+      index.deck_sha256s.push_back(h.data.meta.deck_sha256);
       index.species_names = h.data.meta.species_names;
       index.box_lo = h.data.meta.box_lo;
       index.box_hi = h.data.meta.box_hi;
@@ -105,6 +174,7 @@ std::vector<SnapshotEntry> read_headers(const std::vector<std::string>& files, R
     index.forces = index.forces && h.data.has_forces;
     index.some_forces = index.some_forces || h.data.has_forces;
     h.data.meta.deck_text.clear();
+    last = &h;
     kept.push_back(e);
   }
   return kept;
@@ -162,7 +232,7 @@ RunIndex scan_run(const MergeOptions& opt, std::ostream& warn) {
   RunIndex index;
   BadInput bad(opt.skip_bad, warn, index.skipped);
   const std::vector<std::string> files = find_snapshots(opt.run_dir, warn);
-  std::vector<SnapshotEntry> headers = read_headers(files, index, bad);
+  std::vector<SnapshotEntry> headers = read_headers(files, index, bad, opt.run_dir, opt.skip_bad);
 
   std::unordered_map<ParticleId, IdInfo> ids;
   std::vector<SnapshotEntry> kept;

@@ -98,6 +98,11 @@ void write_metadata(const h5::Object& file, const RunIndex& index) {
   std::vector<std::string> sources;
   for (const SnapshotEntry& s : index.snapshots) sources.push_back(fs::path(s.path).filename());
   h5::write_attr(deck, "source_snapshots", sources);
+  // A run resumed with --allow-deck-change: the deliberate changes, and every deck hash.
+  if (!index.deck_changes.empty()) {
+    h5::write_attr(deck, "deck_changes", index.deck_changes);
+    h5::write_attr(deck, "deck_sha256_all", index.deck_sha256s);
+  }
 }
 
 // Scatters one snapshot field into a full row (fill where a particle is absent) and writes it.
@@ -151,6 +156,32 @@ void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& val
       h5::write_rows(observables[k], H5T_NATIVE_DOUBLE, t, 1, &v);
     }
   }
+}
+
+// The files of a run directory that a merge reads or that belong to the run: never a target,
+// not even with --overwrite.
+bool is_run_file(const std::string& name) {
+  const auto starts = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+  return starts("snap_") || starts("checkpoint_") || starts("final") || starts("nonfinite_") ||
+         name == "particles.xdmf" || name == "deck.resolved.toml" || name == kDeckChangesFile;
+}
+
+void refuse_input_as_output(const std::string& run_dir, const std::string& target) {
+  std::error_code ec;
+  const fs::path dir = fs::weakly_canonical(run_dir, ec);
+  const fs::path out = fs::weakly_canonical(target, ec);
+  bool hit = !ec && out.parent_path() == dir && is_run_file(out.filename().string());
+  // The same file under another name (a link, ./, ..): compare the files themselves.
+  for (const fs::directory_entry& e : fs::directory_iterator(run_dir, ec)) {
+    if (hit) break;
+    std::error_code eq;
+    hit = is_run_file(e.path().filename().string()) && fs::exists(target, eq) &&
+          fs::equivalent(e.path(), target, eq);
+  }
+  if (hit)
+    throw MergeError("'" + target + "' is a file of the run in '" + run_dir +
+                     "' (snapshots, checkpoints, final state, index, deck): the merge never "
+                     "writes over its input, not even with --overwrite; choose another -o");
 }
 
 } // namespace
@@ -210,6 +241,7 @@ MergeReport merge_run(const MergeOptions& opt, std::ostream& warn) {
   report.output = opt.output.empty() ? (fs::path(opt.run_dir) / "run.h5").string() : opt.output;
   report.xdmf = fs::path(report.output).replace_extension(".xdmf").string();
   for (const std::string& p : {report.output, report.xdmf}) {
+    refuse_input_as_output(opt.run_dir, p);
     std::error_code ec;
     if (fs::exists(p, ec) && !opt.overwrite)
       throw MergeError("'" + p + "' already exists (use --overwrite to replace it)");
@@ -235,6 +267,7 @@ MergeReport merge_run(const MergeOptions& opt, std::ostream& warn) {
   report.snapshots = index.snapshots.size();
   report.particles = index.ids.size();
   report.skipped = index.skipped;
+  report.deck_changes = index.deck_changes;
   return report;
 }
 

@@ -26,6 +26,9 @@ public:
 
   // Called after every step (collective). Returns seconds spent writing.
   double after_step(const Simulation& sim);
+  // True when after_step() at this step may write a snapshot or a checkpoint (a wall-clock
+  // checkpoint is decided only at multiples of 20 steps).
+  bool writes_at(std::int64_t step) const;
   // Writes a checkpoint now (collective); returns its wall time in seconds.
   double checkpoint(const Simulation& sim);
   void snapshot(const Simulation& sim);

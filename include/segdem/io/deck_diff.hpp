@@ -21,4 +21,9 @@ extern const std::vector<std::string> kNonPhysicsKeys; // time.duration, output,
 // duration or output interval) share it; stored as deck_sha256.
 std::string physics_fingerprint(const std::string& resolved_toml);
 
+// In a run directory: the record of deliberate deck changes (a resume with --allow-deck-change),
+// one [[change]] per resume: step, from_deck_sha256, to_deck_sha256, allowed, differences.
+// segdem-merge accepts a change of deck_sha256 between snapshots only when it is recorded here.
+inline constexpr const char* kDeckChangesFile = "deck_changes.toml";
+
 } // namespace segdem
