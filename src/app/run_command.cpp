@@ -170,7 +170,7 @@ void record_deck_change(const std::string& dir, std::int64_t step, const std::st
   {
     std::ofstream out(part, std::ios::trunc);
     out << text;
-    if (!out) throw UsageError("cannot write " + part);
+    if (!out) throw std::runtime_error("cannot write " + part);
   }
   fs::rename(part, path);
 }
@@ -241,8 +241,8 @@ void log_complete(std::ostream& log, const std::string& dir, const std::string& 
   log << "run " << dir << " is already complete: " << at
       << ", the end of time.duration = " << num(scene.time.duration)
       << " s; nothing to do, nothing written.\n"
-      << "To run it longer: segdem run " << opt.deck << " --resume " << dir
-      << set_args(keep) << " --set time.duration=<a longer time in s>\n";
+      << "To run it longer: segdem run " << opt.deck << " --resume " << dir << set_args(keep)
+      << " --set time.duration=<a longer time in s>\n";
 }
 
 // A resumed run that reaches its end again keeps the earlier final state under its step.
@@ -322,9 +322,16 @@ int run(const RunOptions& opt, const Comm& comm) {
     }
     sim.restore(h.step, h.next_id, h.expected, h.feed, restart->particles, restart->records);
     output.resume_from(h, restart_path, comm);
-    if (!deck_change.empty() && comm.is_root())
-      record_deck_change(dir, h.step, h.deck_text, scene.resolved_toml, opt.allow_deck_change,
-                         deck_change);
+    if (!deck_change.empty() && comm.is_root()) {
+      try { // rank 0 alone: a failure here must not leave the other ranks waiting
+        record_deck_change(dir, h.step, h.deck_text, scene.resolved_toml, opt.allow_deck_change,
+                           deck_change);
+      } catch (const std::exception& e) {
+        std::cerr << "warning: could not record the deck change in "
+                  << (fs::path(dir) / kDeckChangesFile).string() << " (" << e.what()
+                  << "): segdem-merge will refuse to merge across it\n";
+      }
+    }
     restart.reset(); // free the global copy
   }
   if (comm.is_root()) {
@@ -379,9 +386,10 @@ int run(const RunOptions& opt, const Comm& comm) {
   progress.print_now(sim);
   const double wall = progress.elapsed();
   check_finite(sim, dir, "before the last checkpoint");
-  if (reason == StopReason::StopFile && comm.is_root()) {
-    // Honoured: a STOP file left behind would stop every later --resume again.
-    const std::string stop_file = (fs::path(dir) / "STOP").string();
+  const std::string stop_file = (fs::path(dir) / "STOP").string();
+  if (reason != StopReason::None && comm.is_root() && fs::exists(stop_file)) {
+    // Honoured (also when a signal came first): a STOP file left behind would stop every later
+    // --resume again, and a job chain would loop forever.
     std::error_code ec;
     fs::rename(stop_file, stop_file + ".honoured", ec);
     log << (ec ? "could not rename the STOP file " + stop_file + ": " + ec.message() +

@@ -279,6 +279,16 @@ std::vector<BadCase> bad_cases() {
       file("particle_outside_domain",
            {"particle_outside_domain.toml:46:12:", "particle[0].position = [0.0, 0.0, 0.2995]",
             "expected the particle inside [domain]"}),
+      // Explicit particles that overlap (or coincide: NaN from the first step) are refused.
+      file("particles_coincident",
+           {"particles_coincident.toml:51:12:", "particle[1].position = [0.0, 0.0, 0.2]",
+            "at the same position as particle[0]", "expected explicit particles not to overlap",
+            "allow_overlap = true"}),
+      file("particles_overlapping",
+           {"particles_overlapping.toml:51:12:", "particle[1].position = [0.001, 0.0, 0.2]",
+            "overlaps particle[0]",
+            "particles_overlapping.toml:47:12:", "centre distance 0.001 m < sum of radii 0.0035 m",
+            "expected explicit particles not to overlap"}),
       file("duplicate_species", {"duplicate_species.toml:15:8:", "species[1].name = \"small\"",
                                  "duplicate species name", "expected unique names"}),
       file("vector_length_two", {"vector_length_two.toml:3:6:", "domain.lo = [-0.06, -0.06]",
@@ -313,6 +323,19 @@ std::vector<BadCase> bad_cases() {
       set("set_section", "contact=1", {"--set contact=1: 'contact' is a section"}),
       set("set_no_value", "contact.mu_pp", {"--set contact.mu_pp: expected key=value"}),
       set("set_bad_toml", "domain.lo=[1,2", {"--set domain.lo=[1,2: the value is not valid TOML"}),
+      // More steps than a run can do (and than the step counter holds) are a deck error naming
+      // the key set, both values and the bound.
+      set("set_dt_step_overflow", "time.dt=1e-30",
+          {"--set time.dt=1e-30: time.dt = 1e-30", "time.duration / time.dt", "1e-30 s",
+           "expected at most 1e+12 steps"}),
+      set("set_duration_step_overflow", "time.duration=1e30",
+          {"--set time.duration=1e30: time.duration = 1e30", "= 9.629e+34 steps",
+           "expected at most 1e+12 steps"}),
+      // Attempts are bounded: 1e9 attempts against a blocked inlet kept one event busy for
+      // minutes.
+      set("set_feed_attempts_huge", "feed.max_attempts=1000000000",
+          {"--set feed.max_attempts=1000000000: feed.max_attempts = 1000000000",
+           "expected 1 <= max_attempts <= 10000"}),
       set("set_short_vector", "domain.lo=[0,0]",
           {"--set domain.lo=[0,0]: domain.lo = [0,0]", "expected an array of 3 numbers",
            "got 2 elements"}),
@@ -350,6 +373,20 @@ TEST(BadDeck, EveryFileInBadHasACase) {
 }
 
 // ------------------------------------------------------------------------------- overrides
+
+TEST(Particles, OverlapIsAcceptedOnlyWithTheOptInAndSurvivesTheResolvedDeck) {
+  const std::string deck = bad("particles_coincident.toml");
+  ASSERT_FALSE(deck_error(deck).empty());
+  const Scene s = read_deck(deck, {"particle[1].allow_overlap=true"});
+  ASSERT_EQ(s.particles.size(), 2u);
+  EXPECT_FALSE(s.particles[0].allow_overlap);
+  EXPECT_TRUE(s.particles[1].allow_overlap);
+  EXPECT_NE(s.resolved_toml.find("allow_overlap = true"), std::string::npos);
+  const Scene again = parse_deck(s.resolved_toml, "resolved.toml");
+  EXPECT_TRUE(again.particles[1].allow_overlap);
+  // Touching (centre distance = sum of radii) is not an overlap.
+  EXPECT_EQ(deck_error(deck, {"particle[1].position=[0.002, 0.0, 0.2]"}), "");
+}
 
 TEST(Overrides, ChangeTheValues) {
   const Scene s = read_deck(good("hopper.toml"),

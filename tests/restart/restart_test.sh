@@ -48,7 +48,10 @@ stop_file)
   run "$np_a" --out "$work/stopped" --overwrite >"$work/a.log" 2>&1 || fail "stopped run exited non-zero"
   grep -q "STOP file" "$work/a.log" || fail "the run did not say it stopped for the STOP file"
   [ ! -f "$work/stopped/final.h5" ] || fail "a stopped run must not write final.h5"
-  rm "$work/stopped/STOP"
+  # The honoured STOP file is renamed, so the resume below is not stopped again by it.
+  [ ! -e "$work/stopped/STOP" ] || fail "the honoured STOP file is still there"
+  [ -e "$work/stopped/STOP.honoured" ] || fail "the STOP file was not renamed to STOP.honoured"
+  grep -q "renamed to .*STOP.honoured" "$work/a.log" || fail "the log does not say the STOP file was renamed"
   run "$np_b" --resume "$work/stopped" >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
   "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/stopped/final.h5"
   ;;

@@ -1,0 +1,29 @@
+# Hostile-input probes through the real command line (issue 9): one ctest case per probe.
+set(SEGDEM_PROBES
+    check_dev_zero
+    check_huge_deck
+    check_step_overflow
+    run_step_overflow
+    check_feed_attempts
+    check_coincident_particles
+    nan_stops_the_run
+    stop_file_is_consumed
+    resume_complete
+    resume_over_run
+    deck_change_merges
+    merge_never_overwrites_input
+    sigterm_during_feed)
+foreach(probe ${SEGDEM_PROBES})
+  add_test(NAME hostile_${probe}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/probes.sh ${probe} $<TARGET_FILE:segdem>
+                   $<TARGET_FILE:segdem-merge> ${CMAKE_CURRENT_SOURCE_DIR}/two_spheres.toml
+                   ${CMAKE_CURRENT_BINARY_DIR}/${probe})
+  set_tests_properties(hostile_${probe} PROPERTIES LABELS "hostile;cli" TIMEOUT 300 PROCESSORS 2
+                       ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
+endforeach()
+
+# The MPI-free core (ARCHITECTURE.md, "Rooms") includes neither MPI, HDF5, toml++ nor the
+# parallel/ and io/ rooms.
+add_test(NAME core_includes_no_mpi_hdf5_toml
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(core_includes_no_mpi_hdf5_toml PROPERTIES LABELS "unit;hygiene" TIMEOUT 60)
