@@ -372,8 +372,8 @@ int run(const RunOptions& opt, const Comm& comm) {
       throw;
     }
     progress.maybe_print(sim);
-    // Every 10 steps and before anything is written: a scan of the owned particles, about 1 ns
-    // per particle (0.05 % of a step at 10 steps; see state_check.cpp).
+    // Every 10 steps and before anything is written: a scan of the owned particles, ~7 ns per
+    // particle measured (30,000 particles, 2-core VM), i.e. 0.25 % of a 285 ns particle-step.
     const std::int64_t k = sim.step_index();
     if (k % kFiniteCheckEvery == 0 || output.writes_at(k)) check_finite(sim, dir, "periodic check");
     {

@@ -9,18 +9,19 @@ namespace segdem {
 namespace {
 
 // True when any component is NaN or infinite: the exponent bits are all ones. Integer tests
-// vectorise (a floating-point reduction may not, without reassociation), so a scan of the five
-// fields costs about a nanosecond per particle.
+// vectorise (a floating-point reduction may not, without reassociation).
 bool non_finite(const Vec3* v, std::size_t n) {
+  // e = the exponent bits; e + 2^52 reaches bit 63 exactly when e is all ones. Only and, add
+  // and or: this vectorises even with plain SSE2 (no 64-bit compare needed).
+  constexpr std::uint64_t kExp = 0x7ff0000000000000ULL, kOne = 0x0010000000000000ULL;
   std::uint64_t bad = 0;
   const double* d = v->data();
-  constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;
   for (std::size_t k = 0; k < 3 * n; ++k) {
     std::uint64_t bits;
     std::memcpy(&bits, d + k, sizeof bits);
-    bad |= static_cast<std::uint64_t>((bits & kExp) == kExp);
+    bad |= (bits & kExp) + kOne;
   }
-  return bad != 0;
+  return (bad >> 63) != 0;
 }
 
 struct Field {
