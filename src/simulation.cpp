@@ -35,6 +35,14 @@ GhostFields ghost_fields(const ContactSpec& c) {
   return f;
 }
 
+// The spins of the [init] particles, sorted by id.
+std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
+  std::vector<std::pair<ParticleId, Vec3>> out;
+  for (const InitParticle& ip : init.particles) out.emplace_back(ip.id, ip.omega);
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
+}
+
 } // namespace
 
 Simulation::Simulation(const Scene& scene, const Comm& comm)
@@ -44,6 +52,12 @@ Simulation::Simulation(const Scene& scene, const Comm& comm)
   pairs_.history_stride = history_size(law_);
   walls_.history_stride = history_size(law_);
   std::vector<NewParticle> initial;
+  // [init] particles keep their ids; explicit, packed and fed particles number on after them.
+  for (const InitParticle& ip : scene.init.particles) {
+    initial.push_back(NewParticle{ip.id, ip.species, ip.position, ip.velocity});
+    next_id_ = std::max(next_id_, ip.id + 1);
+  }
+  const ParticleId first_explicit = next_id_;
   for (const ParticleSpec& ps : scene.particles) {
     initial.push_back(NewParticle{next_id_++, ps.species, ps.position, ps.velocity});
   }
@@ -56,10 +70,15 @@ Simulation::Simulation(const Scene& scene, const Comm& comm)
     initial.insert(initial.end(), packed.begin(), packed.end());
   }
   insert(initial);
-  // Explicit particles may carry a spin.
+  // Initial and explicit particles may carry a spin.
+  const std::vector<std::pair<ParticleId, Vec3>> init_spin = spins_by_id(scene.init);
   for (std::size_t i = 0; i < p_.n_owned; ++i) {
-    const auto k = static_cast<std::size_t>(p_.id[i]);
-    if (k < scene.particles.size()) p_.omega[i] = scene.particles[k].omega;
+    const ParticleId id = p_.id[i];
+    const auto k = static_cast<std::size_t>(id - first_explicit);
+    if (id >= first_explicit && k < scene.particles.size()) p_.omega[i] = scene.particles[k].omega;
+    const auto it = std::lower_bound(init_spin.begin(), init_spin.end(), id,
+                                     [](const auto& e, ParticleId key) { return e.first < key; });
+    if (id < first_explicit && it != init_spin.end() && it->first == id) p_.omega[i] = it->second;
   }
 }
 

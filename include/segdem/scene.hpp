@@ -114,6 +114,28 @@ struct PackSpec {
   Vec3 velocity = Vec3::Zero();
 };
 
+// A particle of a saved state loaded by [init] from (read and checked in io/init_state.cpp):
+// its species is the deck's index (matched by name), and every value has been validated.
+struct InitParticle {
+  ParticleId id = 0;
+  int species = 0;
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 omega = Vec3::Zero();
+};
+
+// [init] from: start from a saved segdem state (final.h5, snap_NNNNNN.h5 or checkpoint_?.h5).
+// Positions, velocities, spins and species only: contact history is not carried.
+struct InitSpec {
+  bool enabled = false;
+  std::string from;      // as written in the deck
+  std::string path;      // resolved (relative paths are taken from the deck's directory)
+  std::string sha256;    // of the file's bytes; part of the physics fingerprint
+  std::string format;    // "segdem-snapshot" or "segdem-checkpoint"
+  std::int64_t step = 0; // the step at which the file was written
+  std::vector<InitParticle> particles; // in file order
+};
+
 // An explicitly placed particle (validation scenes, tests).
 struct ParticleSpec {
   int species = 0;
@@ -159,6 +181,7 @@ struct Scene {
   std::vector<WallSpec> walls;
   FeedSpec feed;
   PackSpec pack;
+  InitSpec init;
   std::vector<ParticleSpec> particles;
   TimeSpec time;
   NeighborSpec neighbor;

@@ -4,6 +4,7 @@
 #include "segdem/io/checkpoint.hpp"
 #include "segdem/io/deck.hpp"
 #include "segdem/io/deck_diff.hpp"
+#include "segdem/io/particle_state.hpp"
 #include "segdem/io/progress.hpp"
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/simulation.hpp"
@@ -109,8 +110,8 @@ void check_resumable(const CheckpointData& c, const Scene& scene, const RunOptio
   std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
                     " differs from the one the checkpoint was written with:\n";
   for (const std::string& d : diff) msg += "  " + d + "\n";
-  msg += "(time.duration, output.* and checkpoint.* may change freely; allow another key with "
-         "--allow-deck-change KEY)";
+  msg += "(time.duration, output.*, checkpoint.* and init.from may change freely; allow another "
+         "key with --allow-deck-change KEY)";
   throw UsageError(msg);
 }
 
@@ -163,6 +164,8 @@ int run(const RunOptions& opt, const Comm& comm) {
   if (resuming) {
     restart = load_newest_checkpoint(comm, dir, restart_path);
     check_resumable(*restart, scene, opt);
+    validate_checkpoint(*restart, restart_path, static_cast<int>(scene.species.size()),
+                        scene.domain_lo, scene.domain_hi);
   } else {
     prepare_new_output_dir(comm, dir, opt.overwrite);
   }
@@ -244,6 +247,10 @@ int run_command(const RunOptions& opt) {
     return 2;
   } catch (const UsageError& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const ParticleStateError& e) {
+    if (comm.is_root())
+      std::cerr << "error: --resume: the checkpoint is damaged: " << e.what() << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";

@@ -263,6 +263,12 @@ std::string count_section(const Scene& s, double& total) {
     rows.push_back(count_row("pack", n, "feed mixture"));
     add(n);
   }
+  if (s.init.enabled) {
+    std::vector<double> n(s.species.size(), 0.0);
+    for (const InitParticle& p : s.init.particles) n[static_cast<std::size_t>(p.species)] += 1;
+    rows.push_back(count_row("[init]", n, "saved state"));
+    add(n);
+  }
   if (!s.particles.empty()) {
     std::vector<double> n(s.species.size(), 0.0);
     for (const ParticleSpec& p : s.particles) n[static_cast<std::size_t>(p.species)] += 1;
@@ -303,6 +309,32 @@ std::string cost_section(const Scene& s, double total) {
 
 } // namespace
 
+// [init] from: the file, what it held and what the run starts with.
+std::string init_section(const Scene& s) {
+  const InitSpec& init = s.init;
+  ParticleId max_id = -1;
+  double ke = 0, top = -std::numeric_limits<double>::infinity();
+  const MaterialTable m(s);
+  for (const InitParticle& p : init.particles) {
+    max_id = std::max(max_id, p.id);
+    const SpeciesConstants& c = m.species(p.species);
+    ke += 0.5 * c.mass * p.velocity.squaredNorm() + 0.5 * c.inertia * p.omega.squaredNorm();
+    top = std::max(top, p.position.z() + c.radius);
+  }
+  std::string out = "Initial state ([init] from)\n";
+  out += "  file " + init.path + "\n";
+  out += "  " + std::string(init.format == "segdem-checkpoint" ? "checkpoint" : "snapshot") +
+         " written at step " + std::to_string(init.step) + ", sha256 " + init.sha256 + "\n";
+  out += "  " + count(static_cast<double>(init.particles.size())) +
+         " particles, ids kept (largest " + std::to_string(max_id) +
+         "; new particles number on from " + std::to_string(max_id + 1) + ")\n";
+  out += "  kinetic energy " + num(ke) +
+         " J, highest particle top z = " + (init.particles.empty() ? std::string("-") : num(top)) +
+         " m\n";
+  out += "  contact history is not carried: contacts re-form at the first step\n";
+  return out;
+}
+
 std::string derived_report(const Scene& scene) {
   const MaterialTable materials(scene);
   double total = 0;
@@ -311,6 +343,7 @@ std::string derived_report(const Scene& scene) {
   out += pair_section(scene, materials) + "\n";
   out += time_section(scene, materials) + "\n";
   out += impact_section(scene, materials) + "\n";
+  if (scene.init.enabled) out += init_section(scene) + "\n";
   out += count_section(scene, total) + "\n";
   if (scene.feed.enabled) out += feed_section(scene) + "\n";
   out += cost_section(scene, total);

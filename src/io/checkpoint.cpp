@@ -1,6 +1,7 @@
 #include "segdem/io/checkpoint.hpp"
 
 #include "segdem/io/h5_file.hpp"
+#include "segdem/io/particle_state.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/version.hpp"
 
@@ -217,6 +218,20 @@ CheckpointData read_checkpoint(const std::string& path) {
     for (int q = 0; q < kMaxHistory; ++q) c.records[k].value[q] = value[k * kMaxHistory + q];
   }
   return c;
+}
+
+void validate_checkpoint(const CheckpointData& c, const std::string& path, int n_species,
+                         const Vec3& lo, const Vec3& hi) {
+  const Particles& p = c.particles;
+  ParticleStateView view{path,    "/particles", p.id,   p.species, p.x,       p.v,
+                         p.omega, p.radius,     p.mass, p.inertia, p.contacts};
+  validate_particle_state(
+      view, {n_species, lo, hi, "the deck has " + std::to_string(n_species) + " species"});
+  for (std::size_t k = 0; k < p.id.size(); ++k)
+    if (p.id[k] >= c.header.next_id)
+      throw ParticleStateError("'" + path + "' /particles/id row " + std::to_string(k) + ": id " +
+                               std::to_string(p.id[k]) + " is not below the header's next_id " +
+                               std::to_string(c.header.next_id));
 }
 
 std::string newest_checkpoint(const std::string& dir, std::string& notes) {

@@ -250,6 +250,7 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   read_species(root, s);
   read_contact(root, s);
   read_walls(root, s);
+  read_init(root, s);
   read_time(root, s);
   read_neighbor(root, s);
   read_feed(root, s);

@@ -59,7 +59,9 @@ bool is_allowed(const std::string& key, const std::vector<std::string>& allowed)
 
 } // namespace
 
-const std::vector<std::string> kNonPhysicsKeys = {"time.duration", "output", "checkpoint"};
+// init.from is where the initial state was found; its content is pinned by init.sha256.
+const std::vector<std::string> kNonPhysicsKeys = {"time.duration", "output", "checkpoint",
+                                                  "init.from"};
 
 std::string physics_fingerprint(const std::string& resolved_toml) {
   std::map<std::string, std::string> keys;

@@ -205,6 +205,20 @@ void read_feed_targets(const Table& t, FeedSpec& f) {
                "stops), got neither");
 }
 
+// An explicit particle must not overlap a particle of the [init] state.
+void check_clear_of_init(const Table& t, const ParticleSpec& p, double r, const Scene& s) {
+  for (const InitParticle& q : s.init.particles) {
+    const double rq = 0.5 * s.species[static_cast<std::size_t>(q.species)].diameter;
+    const double gap = (p.position - q.position).norm() - r - rq;
+    if (gap < 0)
+      t.fail_value("position", "the particle overlaps particle id " + std::to_string(q.id) +
+                                   " of the [init] state " + s.init.path + " (at " +
+                                   vec_text(q.position) + ", overlap " + approx(-gap) +
+                                   " m): expected explicit particles clear of the initial "
+                                   "state");
+  }
+}
+
 } // namespace
 
 void read_walls(const Table& root, Scene& s) {
@@ -280,6 +294,7 @@ void read_particles(const Table& root, Scene& s) {
     const Vec3 reach(r, r, r);
     check_box_in_domain(t, "position", "position", "the particle", p.position - reach,
                         p.position + reach, s, " (radius " + approx(r) + " m)");
+    check_clear_of_init(t, p, r, s);
     s.particles.push_back(p);
   }
 }

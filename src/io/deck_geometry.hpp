@@ -11,6 +11,8 @@ namespace segdem::deck {
 void read_walls(const Table& root, Scene& s);
 void read_feed(const Table& root, Scene& s);
 void read_pack(const Table& root, Scene& s);
+// [init] from (deck_init.cpp): reads the saved state; needs the domain, species and walls.
+void read_init(const Table& root, Scene& s);
 void read_particles(const Table& root, Scene& s);
 
 } // namespace segdem::deck

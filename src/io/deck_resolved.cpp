@@ -2,6 +2,7 @@
 // of the deck reference, so that a log or a snapshot says exactly what was run.
 #include "deck_internal.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -173,6 +174,19 @@ void write_pack(Writer& w, const PackSpec& p) {
   w.key("velocity", vector(p.velocity));
 }
 
+// The path as resolved (absolute), so the resolved deck reads the same file from anywhere; the
+// hash pins the content (the physics fingerprint includes it, not the path).
+void write_init(Writer& w, const InitSpec& init) {
+  if (!init.enabled) return;
+  w.section("[init]");
+  std::string written = init.from;
+  std::replace_if(
+      written.begin(), written.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  w.key("from", string(init.path), "as written: " + written);
+  w.key("sha256", string(init.sha256),
+        std::to_string(init.particles.size()) + " particles, step " + std::to_string(init.step));
+}
+
 void write_particles(Writer& w, const Scene& s) {
   for (const ParticleSpec& p : s.particles) {
     w.section("[[particle]]");
@@ -231,6 +245,7 @@ std::string resolved_toml(const Scene& scene, const Context& ctx) {
   write_walls(w, scene);
   write_feed(w, scene.feed);
   write_pack(w, scene.pack);
+  write_init(w, scene.init);
   write_particles(w, scene);
   write_time(w, scene);
   return header(ctx) + w.str();

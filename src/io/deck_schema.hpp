@@ -16,8 +16,8 @@ using Keys = std::span<const std::string_view>;
 
 // Top-level sections. The ones in kArraySections are arrays of tables, written [[name]].
 inline constexpr std::string_view kRootKeys[]{
-    "run",  "domain",   "gravity", "species",  "contact", "wall",      "feed",
-    "pack", "particle", "time",    "neighbor", "output",  "checkpoint"};
+    "run",  "domain", "gravity",  "species", "contact",  "wall",   "feed",
+    "pack", "init",   "particle", "time",    "neighbor", "output", "checkpoint"};
 inline constexpr std::string_view kArraySections[]{"species", "wall", "particle"};
 
 inline constexpr std::string_view kRunKeys[]{"name", "seed"};
@@ -51,6 +51,7 @@ inline constexpr std::string_view kAnyFeedKeys[]{
     "region_height", "mass_rate",   "velocity",    "start_time", "interval",
     "target_count",  "target_mass", "max_attempts"};
 inline constexpr std::string_view kPackKeys[]{"count", "lo", "hi", "max_attempts", "velocity"};
+inline constexpr std::string_view kInitKeys[]{"from", "sha256"};
 inline constexpr std::string_view kParticleKeys[]{"species", "position", "velocity", "omega"};
 inline constexpr std::string_view kTimeKeys[]{"dt", "rayleigh_fraction", "duration",
                                               "allow_large_dt"};
@@ -123,6 +124,7 @@ inline Keys section_keys(std::string_view section) {
                         {"wall", kAnyWallKeys},
                         {"feed", kAnyFeedKeys},
                         {"pack", kPackKeys},
+                        {"init", kInitKeys},
                         {"particle", kParticleKeys},
                         {"time", kTimeKeys},
                         {"neighbor", kNeighborKeys},

@@ -46,6 +46,13 @@ void write_checkpoint(const Comm& comm, const std::string& path, const Particles
 CheckpointData read_checkpoint(const std::string& path);
 CheckpointHeader read_checkpoint_header(const std::string& path);
 
+// Checks the particle state of a checkpoint read from `path` before a resume relies on it:
+// validate_particle_state (ids unique, species in 0 .. n_species-1, finite values, positive
+// radius / mass / inertia, positions inside [lo, hi)) and every id below the header's next_id.
+// Throws ParticleStateError naming the file, the dataset and the first bad row.
+void validate_checkpoint(const CheckpointData& c, const std::string& path, int n_species,
+                         const Vec3& lo, const Vec3& hi);
+
 // The two alternating checkpoint files of a run directory.
 std::string checkpoint_path(const std::string& dir, int slot); // slot 0 or 1
 // The valid checkpoint with the highest step in dir, or "" if none; `notes` says what was

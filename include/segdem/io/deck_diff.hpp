@@ -14,7 +14,8 @@ std::vector<std::string> deck_differences(const std::string& checkpoint_toml,
                                           const std::vector<std::string>& allowed);
 
 // Deck keys that may change on --resume: they do not change the physics.
-extern const std::vector<std::string> kNonPhysicsKeys; // time.duration, output, checkpoint
+extern const std::vector<std::string> kNonPhysicsKeys; // time.duration, output, checkpoint,
+                                                       // init.from (init.sha256 is physics)
 
 // SHA-256 of the physics of a resolved deck: every key except kNonPhysicsKeys, comments and
 // layout ignored. Snapshots and checkpoints of one run (also across resumes with a new
