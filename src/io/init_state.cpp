@@ -189,7 +189,7 @@ InitSpec read_init_state(const std::string& path, const Scene& s) {
     const int sp = map[static_cast<std::size_t>(l.species[k])];
     const SpeciesSpec& spec = s.species[static_cast<std::size_t>(sp)];
     const double r = 0.5 * spec.diameter;
-    const std::string who = "'" + path + "' " + l.group + " row " + std::to_string(k) +
+    const std::string who = "'" + path + "' " + l.group + "/position row " + std::to_string(k) +
                             ": particle id " + std::to_string(l.id[k]) + " at " + vec(l.x[k]);
     if (std::abs(l.radius[k] - r) > 1e-9 * r)
       throw InitStateError(who + ": radius " + num(l.radius[k]) + " m in the file, but species \"" +
