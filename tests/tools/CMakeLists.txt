@@ -15,3 +15,11 @@ add_test(NAME tools_setup_idempotent
          COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_setup_idempotent.sh
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/setup_idempotent)
 set_tests_properties(tools_setup_idempotent PROPERTIES LABELS "tools" TIMEOUT 300)
+
+# segdem-bench --json on a small filling deck, and its refusal of bad step counts.
+add_test(NAME tools_bench_smoke
+         COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_smoke.sh
+                 $<TARGET_FILE:segdem-bench> ${PROJECT_SOURCE_DIR}/tests/restart/restart.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke)
+set_tests_properties(tools_bench_smoke PROPERTIES LABELS "tools;mpi" TIMEOUT 300 PROCESSORS 2
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")

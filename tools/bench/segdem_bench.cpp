@@ -1,58 +1,165 @@
 // segdem-bench: the benchmark command. Runs a deck for a number of untimed steps (to fill or
 // settle it), then times a number of steps and prints ns per particle-step, the phase profile,
-// bytes per particle, contacts and halo sizes. Figures only; no pass/fail.
+// rebuilds per 1000 steps and their cost in force passes, bytes per particle, contacts and halo
+// sizes; --json writes the same figures machine-readably. Figures only; no pass/fail.
 //
 //   mpirun -n N segdem-bench DECK [--settle-steps S] [--steps M] [--set key=value ...]
+//                                 [--json FILE]
 #include "segdem/io/deck.hpp"
 #include "segdem/simulation.hpp"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <mpi.h>
+#include <sstream>
 
 using namespace segdem;
 
 namespace {
 
-void report(const Simulation& sim, const Comm& comm, const PhaseTimers& before, double wall,
-            std::int64_t steps, const char* label) {
+constexpr std::int64_t kMaxSteps = 1'000'000'000'000; // far beyond any benchmark
+
+// The figures of one measured window (settle/fill or timed), as printed and as JSON.
+struct Figures {
+  std::string label;
+  std::int64_t particles = 0, steps = 0, rebuilds = 0;
+  int ranks = 1;
+  double wall_s = 0, wall_ns = 0, core_ns = 0, bytes_per_particle = 0;
+  double rebuilds_per_1000 = 0;
+  double rebuild_cost_force_passes = 0; // (migrate+ghost build+lists)/rebuild over force pass
+  std::int64_t pair_contacts = 0, wall_contacts = 0;
+  double kinetic_energy = 0, max_overlap_ratio = 0;
+  std::int64_t owned_max = 0, owned_min = 0, ghosts_max = 0;
+  double ghosts_mean = 0;
+  double phase_ns[static_cast<int>(Phase::Count)] = {};
+};
+
+double seconds(const double* phase, std::initializer_list<Phase> ps) {
+  double s = 0;
+  for (Phase p : ps) s += phase[static_cast<int>(p)];
+  return s;
+}
+
+Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& before,
+                std::int64_t rebuilds_before, double wall, std::int64_t steps, const char* label) {
+  Figures f;
+  f.label = label;
   const GlobalStats g = sim.stats();
   const std::int64_t ghosts = static_cast<std::int64_t>(sim.halo().ghosts_received());
-  const std::int64_t ghosts_max = comm.max(ghosts), ghosts_sum = comm.sum(ghosts);
+  f.ghosts_max = comm.max(ghosts);
+  f.ghosts_mean = static_cast<double>(comm.sum(ghosts)) / comm.size();
   const std::int64_t bytes = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
   const double wall_max = comm.max(wall);
-  const double n = static_cast<double>(g.particles);
-  const double core_ns = wall_max * 1e9 * comm.size() / (n * static_cast<double>(steps));
+  f.particles = g.particles;
+  f.ranks = comm.size();
+  f.steps = steps;
+  f.wall_s = wall_max;
+  const double n = std::max<double>(1.0, static_cast<double>(g.particles));
+  const double ps = n * static_cast<double>(std::max<std::int64_t>(steps, 1));
+  f.wall_ns = wall_max * 1e9 / ps;
+  f.core_ns = f.wall_ns * comm.size();
+  f.bytes_per_particle = static_cast<double>(bytes) / n;
+  f.pair_contacts = g.pair_contacts;
+  f.wall_contacts = g.wall_contacts;
+  for (double ke : g.kinetic_energy) f.kinetic_energy += ke;
+  f.max_overlap_ratio = g.max_overlap_ratio;
+  f.owned_max = g.local_max;
+  f.owned_min = g.local_min;
   double phase[static_cast<int>(Phase::Count)];
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k) {
     const Phase p = static_cast<Phase>(k);
     phase[k] = comm.max(sim.timers().seconds(p) - before.seconds(p));
+    f.phase_ns[k] = phase[k] * 1e9 / ps;
   }
-  if (!comm.is_root()) return;
-  std::printf("== %s: %lld particles, %d rank(s), %lld timed steps\n", label,
-              static_cast<long long>(g.particles), comm.size(), static_cast<long long>(steps));
-  std::printf("wall ns per particle-step      %10.1f\n", wall_max * 1e9 / (n * steps));
-  std::printf("core ns per particle-step      %10.1f   (wall x ranks)\n", core_ns);
+  f.rebuilds = sim.rebuilds() - rebuilds_before;
+  f.rebuilds_per_1000 = steps > 0 ? 1000.0 * static_cast<double>(f.rebuilds) / steps : 0.0;
+  const double rebuild_s = seconds(phase, {Phase::Migrate, Phase::GhostBuild, Phase::Lists});
+  const double force_s = seconds(phase, {Phase::PairForces, Phase::WallForces, Phase::Gather});
+  if (f.rebuilds > 0 && force_s > 0)
+    f.rebuild_cost_force_passes = (rebuild_s / static_cast<double>(f.rebuilds)) /
+                                  (force_s / static_cast<double>(std::max<std::int64_t>(steps, 1)));
+  return f;
+}
+
+void print(const Figures& f) {
+  std::printf("== %s: %lld particles, %d rank(s), %lld timed steps\n", f.label.c_str(),
+              static_cast<long long>(f.particles), f.ranks, static_cast<long long>(f.steps));
+  std::printf("wall ns per particle-step      %10.1f\n", f.wall_ns);
+  std::printf("core ns per particle-step      %10.1f   (wall x ranks)\n", f.core_ns);
   std::printf("bytes per particle             %10.1f   (particles, lists, history, ghosts)\n",
-              static_cast<double>(bytes) / n);
+              f.bytes_per_particle);
+  const double n = std::max<double>(1.0, static_cast<double>(f.particles));
   std::printf("contacts per particle          %10.3f   (pairs %lld, walls %lld)\n",
-              static_cast<double>(g.pair_contacts + g.wall_contacts) / n,
-              static_cast<long long>(g.pair_contacts), static_cast<long long>(g.wall_contacts));
-  std::printf("kinetic energy                 %10.3e J\n",
-              g.kinetic_energy.empty() ? 0.0 : g.kinetic_energy[0] + g.kinetic_energy.back());
-  std::printf("max overlap / d                %10.3f %%\n", 100 * g.max_overlap_ratio);
-  std::printf("owned per rank max/min         %10lld / %lld\n", static_cast<long long>(g.local_max),
-              static_cast<long long>(g.local_min));
-  std::printf("halo ghosts per rank max/mean  %10lld / %.1f\n", static_cast<long long>(ghosts_max),
-              static_cast<double>(ghosts_sum) / comm.size());
-  std::printf("neighbour rebuilds so far      %10lld\n", static_cast<long long>(sim.rebuilds()));
+              static_cast<double>(f.pair_contacts + f.wall_contacts) / n,
+              static_cast<long long>(f.pair_contacts), static_cast<long long>(f.wall_contacts));
+  std::printf("kinetic energy                 %10.3e J\n", f.kinetic_energy);
+  std::printf("max overlap / d                %10.3f %%\n", 100 * f.max_overlap_ratio);
+  std::printf("owned per rank max/min         %10lld / %lld\n", static_cast<long long>(f.owned_max),
+              static_cast<long long>(f.owned_min));
+  std::printf("halo ghosts per rank max/mean  %10lld / %.1f\n",
+              static_cast<long long>(f.ghosts_max), f.ghosts_mean);
+  std::printf("neighbour rebuilds             %10lld   (%.2f per 1000 steps)\n",
+              static_cast<long long>(f.rebuilds), f.rebuilds_per_1000);
+  std::printf("rebuild cost                   %10.2f   force passes per rebuild "
+              "((migrate+ghost build+lists) / (pair+wall+gather))\n",
+              f.rebuild_cost_force_passes);
   std::printf("phase profile (max over ranks, ns per particle-step):\n");
-  for (int k = 0; k < static_cast<int>(Phase::Count); ++k) {
-    std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)),
-                phase[k] * 1e9 / (n * static_cast<double>(steps)));
+  for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
+    std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)), f.phase_ns[k]);
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+      continue;
+    }
+    out += c;
   }
+  return out + "\"";
+}
+
+std::string json_number(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+std::string json(const Figures& f) {
+  std::ostringstream o;
+  o << "{\"label\": " << json_string(f.label) << ", \"particles\": " << f.particles
+    << ", \"ranks\": " << f.ranks << ", \"steps\": " << f.steps
+    << ", \"wall_seconds\": " << json_number(f.wall_s)
+    << ", \"ns_per_particle_step_wall\": " << json_number(f.wall_ns)
+    << ", \"ns_per_particle_step_core\": " << json_number(f.core_ns)
+    << ", \"rebuilds\": " << f.rebuilds
+    << ", \"rebuilds_per_1000_steps\": " << json_number(f.rebuilds_per_1000)
+    << ", \"rebuild_cost_force_passes\": " << json_number(f.rebuild_cost_force_passes)
+    << ", \"bytes_per_particle\": " << json_number(f.bytes_per_particle)
+    << ", \"pair_contacts\": " << f.pair_contacts << ", \"wall_contacts\": " << f.wall_contacts
+    << ", \"contacts_per_particle\": "
+    << json_number(static_cast<double>(f.pair_contacts + f.wall_contacts) /
+                   std::max<double>(1.0, static_cast<double>(f.particles)))
+    << ", \"kinetic_energy_J\": " << json_number(f.kinetic_energy)
+    << ", \"max_overlap_ratio\": " << json_number(f.max_overlap_ratio)
+    << ", \"owned_per_rank_max\": " << f.owned_max << ", \"owned_per_rank_min\": " << f.owned_min
+    << ", \"ghosts_per_rank_max\": " << f.ghosts_max
+    << ", \"ghosts_per_rank_mean\": " << json_number(f.ghosts_mean)
+    << ", \"phase_ns_per_particle_step\": {";
+  for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
+    o << (k ? ", " : "") << json_string(phase_name(static_cast<Phase>(k))) << ": "
+      << json_number(f.phase_ns[k]);
+  o << "}}";
+  return o.str();
 }
 
 } // namespace
@@ -60,40 +167,64 @@ void report(const Simulation& sim, const Comm& comm, const PhaseTimers& before, 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   CLI::App app{"segdem-bench: time a deck after filling or settling it"};
-  std::string deck;
+  std::string deck, json_path;
   std::vector<std::string> sets;
   std::int64_t settle = 0, steps = 1000;
   app.add_option("deck", deck, "deck file")->required();
-  app.add_option("--settle-steps", settle, "untimed steps first (fill / settle)");
-  app.add_option("--steps", steps, "timed steps");
+  app.add_option("--settle-steps", settle, "untimed steps first (fill / settle)")
+      ->check(CLI::Range(std::int64_t{0}, kMaxSteps));
+  app.add_option("--steps", steps, "timed steps")->check(CLI::Range(std::int64_t{1}, kMaxSteps));
   app.add_option("--set", sets, "deck override key=value (repeatable)");
+  app.add_option("--json", json_path, "also write the figures to this file as JSON");
   int code = 0;
-  try {
-    app.parse(argc, argv);
+  {
     const Comm comm;
-    const Scene scene = read_deck(deck, sets);
-    Simulation sim(scene, comm);
-    if (sim.pack_shortfall() > 0 && comm.is_root())
-      std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
-                   static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
-                   static_cast<long long>(scene.pack.count));
-    const auto t0 = std::chrono::steady_clock::now();
-    sim.run_steps(settle);
-    const double settle_wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (settle > 0) report(sim, comm, PhaseTimers{}, settle_wall, settle, "settle/fill phase");
-    const PhaseTimers before = sim.timers();
-    const auto t1 = std::chrono::steady_clock::now();
-    sim.run_steps(steps);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    report(sim, comm, before, wall, steps, "timed phase");
-  } catch (const CLI::ParseError& e) {
-    code = app.exit(e);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    code = 2;
-  }
+    try {
+      app.parse(argc, argv);
+      const Scene scene = read_deck(deck, sets);
+      Simulation sim(scene, comm);
+      if (sim.pack_shortfall() > 0 && comm.is_root())
+        std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
+                     static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
+                     static_cast<long long>(scene.pack.count));
+      const auto t0 = std::chrono::steady_clock::now();
+      sim.run_steps(settle);
+      const double settle_wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<Figures> windows;
+      if (settle > 0)
+        windows.push_back(
+            measure(sim, comm, PhaseTimers{}, 0, settle_wall, settle, "settle/fill phase"));
+      const PhaseTimers before = sim.timers();
+      const std::int64_t rebuilds_before = sim.rebuilds();
+      const auto t1 = std::chrono::steady_clock::now();
+      sim.run_steps(steps);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      windows.push_back(measure(sim, comm, before, rebuilds_before, wall, steps, "timed phase"));
+      if (comm.is_root()) {
+        for (const Figures& f : windows) print(f);
+        if (!json_path.empty()) {
+          std::ofstream out(json_path);
+          out << "{\"deck\": " << json_string(deck) << ", \"scene\": " << json_string(scene.name)
+              << ", \"ranks\": " << comm.size() << ", \"settle_steps\": " << settle
+              << ", \"timed\": " << json(windows.back());
+          if (windows.size() > 1) out << ", \"settle\": " << json(windows.front());
+          out << "}\n";
+          if (!out) throw std::runtime_error("cannot write --json file '" + json_path + "'");
+        }
+      }
+    } catch (const CLI::ParseError& e) {
+      code = app.exit(e);
+      if (code != 0) code = 2;
+    } catch (const DeckError& e) {
+      if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+      code = 2;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      code = 2;
+    }
+  } // Comm ends before MPI does
   MPI_Finalize();
   return code;
 }

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# segdem-bench smoke test: a few steps of a small deck with --json, every documented field present
+# and sane; bad step counts are refused with exit 2.
+#   test_bench_smoke.sh BENCH DECK WORKDIR
+set -euo pipefail
+bench=$1 deck=$2 work=$3
+python=${SEGDEM_PYTHON:-/usr/bin/python3}
+mpiexec=${MPIEXEC:-mpiexec}
+here=$(cd "$(dirname "$0")" && pwd)
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+rm -rf "$work"
+mkdir -p "$work"
+"$mpiexec" -n 2 --oversubscribe "$bench" "$deck" --settle-steps 400 --steps 60 \
+  --json "$work/bench.json" >"$work/bench.log" 2>&1 || fail "segdem-bench failed: $(tail -5 "$work/bench.log")"
+grep -q "per 1000 steps" "$work/bench.log" || fail "the text output lacks rebuilds per 1000 steps"
+grep -q "force passes per rebuild" "$work/bench.log" || fail "the text output lacks the rebuild cost"
+"$python" "$here/check_bench_json.py" "$work/bench.json" 2 60 400
+# Bad command lines: exit 2 with a message.
+for bad in "--steps 99999999999999999999" "--steps -5" "--steps 0" "--settle-steps -1" "--steps abc"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$bench" "$deck" $bad >"$work/bad.log" 2>&1
+  code=$?
+  set -e
+  [ "$code" = 2 ] || fail "segdem-bench $bad: exit $code, expected 2: $(cat "$work/bad.log")"
+  [ -s "$work/bad.log" ] || fail "segdem-bench $bad: no message"
+done
+echo "PASS"
