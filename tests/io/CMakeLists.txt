@@ -13,6 +13,7 @@ function(segdem_io_test name)
 endfunction()
 
 segdem_unit_test(test_io_sha256 test_sha256.cpp)
+segdem_unit_test(test_io_particle_state test_particle_state.cpp)
 segdem_io_test(test_io_snapshot_errors test_snapshot_errors.cpp)
 segdem_io_test(test_io_merge test_merge.cpp)
 
