@@ -68,6 +68,18 @@ roundtrip)
   run 2 "$deck" --out e --set init.from="$bed" --set time.duration=0.02 --set feed.target_count=50 \
     >e.log 2>&1 || fail "feed on an init bed failed: $(tail -5 e.log)"
   check ids-kept "$bed" e/final.h5
+  # Independent expectation: particles with no contacts continue from their saved state exactly
+  # as an uninterrupted run does (Verlet's state is x, v and the force, and the force is gravity
+  # alone both ways), so half a run + [init] + the other half equals the whole run bit for bit.
+  { cat nofeed.toml
+    printf '\n[[particle]]\nspecies = "small"\nposition = [0.01, 0.0, 0.1]\nvelocity = [0.1, -0.2, 0.3]\nomega = [5.0, -3.0, 1.0]\n'
+    printf '\n[[particle]]\nspecies = "large"\nposition = [-0.01, 0.01, 0.11]\nvelocity = [-0.3, 0.0, -0.1]\nomega = [0.0, 2.0, 0.0]\n'
+  } >freefall.toml
+  run 1 freefall.toml --out ff_whole --set time.duration=0.02 >ff1.log 2>&1 || fail "free fall run failed: $(tail -5 ff1.log)"
+  run 1 freefall.toml --out ff_half --set time.duration=0.01 >ff2.log 2>&1 || fail "free fall half failed"
+  run 2 nofeed.toml --out ff_rest --set init.from="$work/ff_half/final.h5" --set time.duration=0.01 >ff3.log 2>&1 ||
+    fail "free fall continued from init failed: $(tail -5 ff3.log)"
+  check same-state ff_whole/final.h5 ff_rest/final.h5
   # segdem check reports it.
   "$segdem" check nofeed.toml --set init.from="$bed" >check.log 2>&1 || fail "check failed: $(cat check.log)"
   grep -q "Initial state (\[init\] from)" check.log || fail "segdem check does not report [init]"
