@@ -1,12 +1,22 @@
 #include "segdem/app/state_check.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <string>
 
 namespace segdem {
 
 namespace {
+
+// NaN prints as "nan" whatever its sign bit (which says nothing to a user).
+std::string shown(double v) {
+  if (std::isnan(v)) return "nan";
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 // True when any component is NaN or infinite: the exponent bits are all ones. Integer tests
 // vectorise (a floating-point reduction may not, without reassociation).
@@ -94,8 +104,8 @@ std::string describe(const NonFiniteParticle& bad, const std::vector<std::string
   const auto sp = static_cast<std::size_t>(bad.species);
   s << "particle " << bad.id << " (species '"
     << (sp < species_names.size() ? species_names[sp] : std::to_string(bad.species)) << "', rank "
-    << bad.rank << "): non-finite " << bad.field << " [" << bad.value.x() << ", " << bad.value.y()
-    << ", " << bad.value.z() << "]";
+    << bad.rank << "): non-finite " << bad.field << " [" << shown(bad.value.x()) << ", "
+    << shown(bad.value.y()) << ", " << shown(bad.value.z()) << "]";
   if (bad.count > 1) s << "; " << bad.count << " particles have non-finite values";
   return s.str();
 }
