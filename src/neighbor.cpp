@@ -141,19 +141,73 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
         static_cast<std::uint8_t>(p.species[pairs.a[k]] * n_species + p.species[pairs.b[k]]);
 }
 
+void append_wall_candidates(const Particles& p, std::size_t i, const std::vector<WallSpec>& walls,
+                            double skin, WallList& list) {
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + skin)) continue;
+    list.particle.push_back(static_cast<std::int32_t>(i));
+    list.wall.push_back(static_cast<std::int32_t>(w));
+    list.element.push_back(0); // analytic walls are one element
+    list.slot.push_back(-1);
+  }
+}
+
+std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>& fresh,
+                             double skin, int n_species, PairList& pairs) {
+  if (fresh.empty()) return 0;
+  // Only particles near the new ones can be partners: one pass with a box test, then all
+  // pairs among the few that remain.
+  double r_max = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
+  Vec3 lo = p.x[static_cast<std::size_t>(fresh[0])], hi = lo;
+  for (std::int32_t s : fresh) {
+    lo = lo.cwiseMin(p.x[static_cast<std::size_t>(s)]);
+    hi = hi.cwiseMax(p.x[static_cast<std::size_t>(s)]);
+  }
+  const double reach = 2 * r_max + skin;
+  lo.array() -= reach;
+  hi.array() += reach;
+  std::vector<std::int32_t> near;
+  for (std::size_t j = 0; j < p.size(); ++j)
+    if ((p.x[j].array() >= lo.array()).all() && (p.x[j].array() <= hi.array()).all())
+      near.push_back(static_cast<std::int32_t>(j));
+  std::vector<std::int32_t> sorted_fresh(fresh);
+  std::sort(sorted_fresh.begin(), sorted_fresh.end());
+  const auto is_new = [&](std::int32_t j) {
+    return std::binary_search(sorted_fresh.begin(), sorted_fresh.end(), j);
+  };
+  const std::size_t before = pairs.size();
+  for (std::int32_t s : fresh) {
+    const auto i = static_cast<std::size_t>(s);
+    for (std::int32_t jq : near) {
+      const auto j = static_cast<std::size_t>(jq);
+      if (j == i) continue;
+      if (is_new(jq) && p.id[j] > p.id[i]) continue;  // a new-new pair is found from its higher id
+      if (i >= p.n_owned && j >= p.n_owned) continue; // neither owned here
+      const double cut = p.radius[i] + p.radius[j] + skin;
+      if ((p.x[i] - p.x[j]).squaredNorm() >= cut * cut) continue;
+      const bool i_first = p.id[i] < p.id[j];
+      const auto a = static_cast<std::int32_t>(i_first ? i : j);
+      const auto b = static_cast<std::int32_t>(i_first ? j : i);
+      pairs.a.push_back(a);
+      pairs.b.push_back(b);
+      pairs.type.push_back(
+          static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
+                                    p.species[static_cast<std::size_t>(b)]));
+    }
+  }
+  return pairs.size() - before;
+}
+
 void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls, double skin,
                      WallList& list) {
   list.particle.clear();
   list.wall.clear();
   list.element.clear();
+  list.slot.clear();
   list.offset.assign(p.n_owned + 1, 0);
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + skin)) continue;
-      list.particle.push_back(static_cast<std::int32_t>(i));
-      list.wall.push_back(static_cast<std::int32_t>(w));
-      list.element.push_back(0); // analytic walls are one element
-    }
+    append_wall_candidates(p, i, walls, skin, list);
     list.offset[i + 1] = static_cast<std::int32_t>(list.particle.size());
   }
   list.touching.clear();

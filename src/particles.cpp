@@ -1,5 +1,7 @@
 #include "segdem/particles.hpp"
 
+#include <algorithm>
+
 namespace segdem {
 
 void Particles::push_back(ParticleId pid, SpeciesIndex sp, double r, double m, const Vec3& pos,
@@ -56,6 +58,29 @@ void Particles::permute(const std::vector<std::size_t>& order) {
   permute_array(torque, order);
   permute_array(x_rebuild, order);
   permute_array(contacts, order);
+}
+
+namespace {
+template <class T>
+void rotate_tail(std::vector<T>& a, std::size_t from, std::size_t k) {
+  std::rotate(a.begin() + static_cast<long>(from), a.end() - static_cast<long>(k), a.end());
+}
+} // namespace
+
+void Particles::own_last(std::size_t k) {
+  rotate_tail(id, n_owned, k);
+  rotate_tail(species, n_owned, k);
+  rotate_tail(radius, n_owned, k);
+  rotate_tail(mass, n_owned, k);
+  rotate_tail(inertia, n_owned, k);
+  rotate_tail(x, n_owned, k);
+  rotate_tail(v, n_owned, k);
+  rotate_tail(omega, n_owned, k);
+  rotate_tail(f, n_owned, k);
+  rotate_tail(torque, n_owned, k);
+  rotate_tail(x_rebuild, n_owned, k);
+  rotate_tail(contacts, n_owned, k);
+  n_owned += k;
 }
 
 void Particles::move_slot(std::size_t from, std::size_t to) {

@@ -90,6 +90,7 @@ void Simulation::clear_lists() {
 // here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::insert(const std::vector<NewParticle>& fresh) {
   if (fresh.empty()) return; // every rank saw the same empty list: nothing changes, no rebuild
+  if (!rebuild_pending_ && insert_into_lists(fresh)) return;
   const CellGrid& grid = dec_.grid();
   store_.stash(p_, pairs_, touch_, gather_, walls_);
   p_.drop_ghosts();
@@ -111,6 +112,95 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
   p_.n_owned = p_.size();
   expected_ += static_cast<std::int64_t>(fresh.size());
   rebuild_pending_ = true;
+}
+
+// Adds new particles to the current lists instead of rebuilding them: a falling stream is fed
+// every few steps, and a rebuild for each event would dominate the run. Every rank inserts the
+// same particles: owned ones go after the owned range, ghosts (of cells next to this rank's)
+// at the end, and both sides extend the halo plan in insertion order. The new particles get
+// candidates with everything closer than r_a + r_b + skin and a smaller allowance, skin - R
+// where R is how far any particle here may still reach (its allowance plus how far it has
+// moved), so no unlisted pair can touch before the next rebuild. Particles farther away than
+// the ghost layer cannot touch within that allowance either. Returns false (and changes
+// nothing) when the allowance left is too small to be worth it; the caller then rebuilds.
+bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
+  const double skin = scene_.neighbor.skin, half_skin = 0.5 * skin;
+  double reach = 0;
+  for (std::size_t i = 0; i < p_.n_owned; ++i)
+    reach = std::max(reach, std::sqrt(allowance2_[i]) + (p_.x[i] - p_.x_rebuild[i]).norm());
+  const double allowance = std::min(half_skin, skin - comm_.max(reach)); // same on every rank
+  if (!(allowance > 0.1 * half_skin)) return false;
+
+  const CellGrid& grid = dec_.grid();
+  const int me = comm_.rank();
+  std::vector<const NewParticle*> owned, ghosts;
+  std::vector<int> ghost_owner;
+  for (const NewParticle& n : fresh) {
+    const auto c = grid.coords(n.x);
+    if (!grid.inside(c)) {
+      throw std::runtime_error("inserted particle " + std::to_string(n.id) +
+                               " lies outside the domain box");
+    }
+    const int o = dec_.owner(grid.index(c));
+    if (o == me) {
+      owned.push_back(&n);
+      continue;
+    }
+    bool near_me = false;
+    grid.for_each_neighbor(c, [&](CellIndex nc) { near_me = near_me || dec_.owner(nc) == me; });
+    if (near_me) {
+      ghosts.push_back(&n);
+      ghost_owner.push_back(o);
+    }
+  }
+  auto append = [&](const NewParticle& n) {
+    const SpeciesConstants& s = materials_.species(n.species);
+    p_.push_back(n.id, n.species, s.radius, s.mass, n.x, n.v, Vec3::Zero());
+    p_.f.back() = s.mass * scene_.gravity; // touches nothing yet: gravity alone
+  };
+  // Owned: appended, then rotated in front of the ghosts, whose slots move up by k.
+  const std::size_t n0 = p_.n_owned, k = owned.size();
+  for (const NewParticle* n : owned) append(*n);
+  if (k > 0) {
+    p_.own_last(k);
+    const auto shift = static_cast<std::int32_t>(k);
+    for (std::int32_t& a : pairs_.a)
+      if (static_cast<std::size_t>(a) >= n0) a += shift;
+    for (std::int32_t& b : pairs_.b)
+      if (static_cast<std::size_t>(b) >= n0) b += shift;
+    halo_.shift_ghosts(shift);
+  }
+  std::vector<std::int32_t> fresh_slots;
+  for (std::size_t q = 0; q < k; ++q) {
+    const auto slot = static_cast<std::int32_t>(n0 + q);
+    fresh_slots.push_back(slot);
+    std::vector<int> to;
+    grid.for_each_neighbor(grid.coords(owned[q]->x), [&](CellIndex nc) {
+      const int o = dec_.owner(nc);
+      if (o != me && std::find(to.begin(), to.end(), o) == to.end()) to.push_back(o);
+    });
+    std::sort(to.begin(), to.end());
+    for (int o : to) halo_.add_send(o, slot);
+  }
+  for (std::size_t q = 0; q < ghosts.size(); ++q) {
+    append(*ghosts[q]);
+    const auto slot = static_cast<std::int32_t>(p_.size() - 1);
+    fresh_slots.push_back(slot);
+    halo_.add_recv(ghost_owner[q], slot);
+  }
+  allowance2_.resize(p_.n_owned, allowance * allowance);
+  // The last pass's gather (read when history is next collected) covers the new owned
+  // particles too: they touch nothing.
+  if (gather_.offset.size() == n0 + 1) gather_.offset.resize(p_.n_owned + 1, gather_.offset.back());
+  add_pairs_of_new(p_, fresh_slots, skin, materials_.n_species(), pairs_);
+  for (std::size_t i = n0; i < p_.n_owned; ++i) {
+    append_wall_candidates(p_, i, scene_.walls, skin, walls_);
+    walls_.offset.push_back(static_cast<std::int32_t>(walls_.size()));
+  }
+  store_.grow(pairs_.size(), walls_.size());
+  expected_ += static_cast<std::int64_t>(fresh.size());
+  ++list_insertions_;
+  return true;
 }
 
 void Simulation::feed_event() {
@@ -152,11 +242,11 @@ void Simulation::kick() {
 // One collective every step, whatever this rank knows: a pending rebuild counts as an infinite
 // displacement, so no rank can skip the reduction the others enter.
 bool Simulation::rebuild_due() const {
-  double local = rebuild_pending_ ? std::numeric_limits<double>::infinity() : 0.0;
-  for (std::size_t i = 0; i < p_.n_owned; ++i)
-    local = std::max(local, (p_.x[i] - p_.x_rebuild[i]).squaredNorm());
-  const double half_skin = 0.5 * scene_.neighbor.skin;
-  return comm_.max(local) > half_skin * half_skin; // one global decision, order-independent
+  double local = rebuild_pending_ ? std::numeric_limits<double>::infinity() : -1.0;
+  if (!rebuild_pending_)
+    for (std::size_t i = 0; i < p_.n_owned; ++i)
+      local = std::max(local, (p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allowance2_[i]);
+  return comm_.max(local) > 0; // one global decision, order-independent
 }
 
 // Called on every rank when the global count is off: names the ids owned twice or by nobody.
@@ -202,6 +292,8 @@ void Simulation::rebuild() {
     // cache locality only and no result depends on it.
     if (sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1)) ++sorts_;
     for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
+    const double half_skin = 0.5 * scene_.neighbor.skin;
+    allowance2_.assign(p_.n_owned, half_skin * half_skin);
   }
   {
     ScopedPhase t(timers_, Phase::GhostBuild);

@@ -43,6 +43,11 @@ public:
   // Gives the new candidate lists of a rebuild the stashed history by partner id and empties
   // the stash. Candidates without a record start from zero.
   void attach(const Particles& p, const PairList& pairs, const WallList& walls);
+  // New candidates appended to the lists (incremental insertion): they start without history.
+  void grow(std::size_t n_pairs, std::size_t n_walls) {
+    pair_slot_.resize(n_pairs, -1);
+    wall_slot_.resize(n_walls, -1);
+  }
   // Every touching contact's record, one per owned member (for checkpoints).
   std::vector<HistoryRecord> records(const Particles& p, const PairList& pairs,
                                      const TouchingPairs& touch, const GatherList& gather,

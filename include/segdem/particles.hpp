@@ -35,6 +35,9 @@ struct Particles {
   void resize(std::size_t n);
   // Reorders the first order.size() particles: new slot k takes old slot order[k].
   void permute(const std::vector<std::size_t>& order);
+  // The last k particles (just appended) become owned: they move to [n_owned, n_owned + k)
+  // and the ghosts move up by k, keeping their order.
+  void own_last(std::size_t k);
   // Moves the particle in slot `from` into slot `to` (used by compaction).
   void move_slot(std::size_t from, std::size_t to);
 };

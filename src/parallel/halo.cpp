@@ -70,7 +70,7 @@ void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
     n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
   exchange(comm, ranks_, n_out, n_in, kTagCount);
   std::vector<std::vector<GhostRecord>> out(ranks_.size()), in(ranks_.size());
-  recv_count_.assign(ranks_.size(), 0);
+  recv_slots_.assign(ranks_.size(), {});
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
     for (std::int32_t i : send_[r]) {
       GhostRecord g{};
@@ -87,12 +87,12 @@ void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
       }
       out[r].push_back(g);
     }
-    recv_count_[r] = static_cast<std::size_t>(n_in[r][0]);
-    in[r].resize(recv_count_[r]);
+    in[r].resize(static_cast<std::size_t>(n_in[r][0]));
   }
   exchange(comm, ranks_, out, in, kTagGhost);
-  for (const auto& buf : in) {
-    for (const GhostRecord& g : buf) {
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    for (const GhostRecord& g : in[r]) {
+      recv_slots_[r].push_back(static_cast<std::int32_t>(p.size()));
       p.push_back(g.id, g.species, g.radius, g.mass, Vec3(g.x[0], g.x[1], g.x[2]),
                   Vec3(g.v[0], g.v[1], g.v[2]), Vec3(g.w[0], g.w[1], g.w[2]));
       p.inertia.back() = g.inertia; // bitwise the owner's value
@@ -118,12 +118,13 @@ void Halo::refresh(const Comm& comm, Particles& p) {
         for (int d = 0; d < 3; ++d) out[r].push_back(p.omega[i][d]);
       if (fields_.contacts) out[r].push_back(static_cast<double>(p.contacts[i]));
     }
-    in[r].resize(recv_count_[r] * w);
+    in[r].resize(recv_slots_[r].size() * static_cast<std::size_t>(w));
   }
   exchange(comm, ranks_, out, in, kTagRefresh);
-  std::size_t g = p.n_owned;
-  for (const auto& buf : in) {
-    for (std::size_t q = 0; q < buf.size(); q += w, ++g) {
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    const std::vector<double>& buf = in[r];
+    for (std::size_t q = 0, m = 0; q < buf.size(); q += w, ++m) {
+      const auto g = static_cast<std::size_t>(recv_slots_[r][m]);
       const double* s = &buf[q];
       p.x[g] = Vec3(s[0], s[1], s[2]);
       s += 3;
@@ -140,9 +141,24 @@ void Halo::refresh(const Comm& comm, Particles& p) {
   }
 }
 
+void Halo::shift_ghosts(std::int32_t k) {
+  for (auto& slots : recv_slots_)
+    for (std::int32_t& g : slots) g += k;
+}
+
+void Halo::add_send(int rank, std::int32_t slot) {
+  const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
+  send_[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
+}
+
+void Halo::add_recv(int rank, std::int32_t slot) {
+  const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
+  recv_slots_[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
+}
+
 std::size_t Halo::ghosts_received() const {
   std::size_t n = 0;
-  for (std::size_t c : recv_count_) n += c;
+  for (const auto& r : recv_slots_) n += r.size();
   return n;
 }
 

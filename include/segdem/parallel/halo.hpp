@@ -23,14 +23,22 @@ public:
   // Refreshes the ghosts' moving fields through the current plan.
   void refresh(const Comm& comm, Particles& p);
 
+  // Incremental insertion (every rank inserts the same new particles): the ghost slots move
+  // up by k when k owned particles are put before them; a new owned particle is sent to
+  // `rank` from now on; a new ghost from `rank` sits in `slot`. Both sides add in the same
+  // (insertion) order, so the refresh plan stays matched.
+  void shift_ghosts(std::int32_t k);
+  void add_send(int rank, std::int32_t slot);
+  void add_recv(int rank, std::int32_t slot);
+
   std::size_t ghosts_received() const;
   std::size_t copies_sent() const;
   const std::vector<int>& neighbor_ranks() const { return ranks_; }
 
 private:
-  std::vector<int> ranks_;                      // neighbouring ranks, ascending
-  std::vector<std::vector<std::int32_t>> send_; // per neighbour: owned slots to copy
-  std::vector<std::size_t> recv_count_;         // per neighbour: ghosts received
+  std::vector<int> ranks_;                            // neighbouring ranks, ascending
+  std::vector<std::vector<std::int32_t>> send_;       // per neighbour: owned slots to copy
+  std::vector<std::vector<std::int32_t>> recv_slots_; // per neighbour: where its ghosts sit
   GhostFields fields_;
   std::vector<std::vector<double>> out_, in_; // refresh buffers, kept to avoid per-step allocation
 };
