@@ -152,7 +152,7 @@ void ContactStore::attach(const Particles& p, const PairList& pairs, const WallL
       wall_hist_.insert(wall_hist_.end(), rec->value, rec->value + uw);
     }
   }
-  stash_.clear();
+  stash_ = ParticleRecords{}; // give the memory back: records exist only during a rebuild
   stashed_ = false;
 }
 

@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", run_opt.overrides,
                   "override a deck key: section.key=value (repeatable)");
   run->add_flag("--overwrite", run_opt.overwrite, "write into an existing output directory");
+  run->add_option("--pair-kernel", run_opt.pair_kernel,
+                  "pair pass: auto (SIMD where the CPU allows it), simd or scalar; all give "
+                  "bitwise the same results")
+      ->check(CLI::IsMember({"auto", "simd", "scalar"}));
 
   int code = 0;
   try {

@@ -99,16 +99,45 @@ bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& rec
   return true;
 }
 
-void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int n_species,
-                     PairList& pairs) {
-  const SpeciesBins bins(p, n_species, skin);
+double AllowanceRule::operator()(double speed, double radius) const {
+  const double cap = std::max(half_skin, 0.5 * (cell_edge - radius - r_max));
+  return std::min(std::max(speed * dt * steps_ahead, half_skin), cap);
+}
+
+double AllowanceRule::max_cap(double r_min) const {
+  return std::max(half_skin, 0.5 * (cell_edge - r_min - r_max));
+}
+
+void build_pair_list(const Particles& p, const std::vector<double>& allow, double base,
+                     int n_species, PairList& pairs) {
+  const SpeciesBins bins(p, n_species, 2 * base);
+  std::vector<double> r_sp(static_cast<std::size_t>(n_species), 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    r_sp[static_cast<std::size_t>(p.species[i])] =
+        std::max(r_sp[static_cast<std::size_t>(p.species[i])], p.radius[i]);
+  // Owned particles search, and ghosts whose allowance is above the base (a fast ghost finds
+  // its slow owned partners, which search only as far as their own allowance needs).
+  const auto searches = [&](std::size_t k) { return k < p.n_owned || allow[k] > base; };
+  // Which side of a pair lists it, so that it is listed once: the larger allowance (its search
+  // reaches the other), then the owned side, then the lower id.
+  const auto takes = [&](std::size_t i, std::size_t j) {
+    if (!searches(j)) return true;
+    if (allow[i] != allow[j]) return allow[i] > allow[j];
+    const bool io = i < p.n_owned, jo = j < p.n_owned;
+    if (io != jo) return io;
+    return p.id[i] < p.id[j];
+  };
   std::vector<std::int32_t> a, b;
-  a.reserve(8 * p.n_owned);
-  b.reserve(8 * p.n_owned);
-  for (std::size_t i = 0; i < p.n_owned; ++i) {
+  const std::size_t expect = pairs.size() + pairs.size() / 8 + 64; // like the last list
+  a.reserve(expect);
+  b.reserve(expect);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!searches(i)) continue;
     const auto& c = bins.bin[i];
     for (int sj = 0; sj < n_species; ++sj) {
-      const int s = bins.reach[p.species[i] * n_species + sj];
+      if (r_sp[static_cast<std::size_t>(sj)] == 0) continue; // no particle of that species
+      const int s = static_cast<int>(std::ceil(
+          (p.radius[i] + r_sp[static_cast<std::size_t>(sj)] + 2 * allow[i]) * bins.inv_edge));
       std::array<int, 3> from{}, to{};
       for (int d = 0; d < 3; ++d) {
         from[d] = std::max(c[d] - s, bins.lo[d]);
@@ -121,9 +150,9 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
           for (auto q = bins.start[k0]; q < bins.start[k1 + 1]; ++q) {
             const auto ju = static_cast<std::size_t>(bins.index[q]);
             if (ju == i) continue;
-            const bool j_owned = ju < p.n_owned;
-            if (j_owned && p.id[ju] < p.id[i]) continue; // found from j's side
-            const double cut = p.radius[i] + p.radius[ju] + skin;
+            if (i >= p.n_owned && ju >= p.n_owned) continue; // neither owned here
+            if (!takes(i, ju)) continue;
+            const double cut = p.radius[i] + p.radius[ju] + allow[i] + allow[ju];
             if ((p.x[i] - p.x[ju]).squaredNorm() >= cut * cut) continue;
             const bool i_first = p.id[i] < p.id[ju];
             a.push_back(i_first ? static_cast<std::int32_t>(i) : bins.index[q]);
@@ -132,7 +161,6 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
         }
     }
   }
-  (void)grid; // search bins follow the particle sizes, not the ownership cells
   pairs.a = std::move(a);
   pairs.b = std::move(b);
   pairs.type.resize(pairs.size());
@@ -142,9 +170,9 @@ void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int 
 }
 
 void append_wall_candidates(const Particles& p, std::size_t i, const std::vector<WallSpec>& walls,
-                            double skin, WallList& list) {
+                            double reach, WallList& list) {
   for (std::size_t w = 0; w < walls.size(); ++w) {
-    if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + skin)) continue;
+    if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + reach)) continue;
     list.particle.push_back(static_cast<std::int32_t>(i));
     list.wall.push_back(static_cast<std::int32_t>(w));
     list.element.push_back(0); // analytic walls are one element
@@ -154,6 +182,8 @@ void append_wall_candidates(const Particles& p, std::size_t i, const std::vector
 
 std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>& fresh,
                              double skin, int n_species, PairList& pairs) {
+  // `skin` here is the new particle's gap bound: its allowance plus the most any other
+  // particle may still move (twice the largest allowance).
   if (fresh.empty()) return 0;
   // Only particles near the new ones can be partners: one pass with a box test, then all
   // pairs among the few that remain.
@@ -199,15 +229,15 @@ std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>
   return pairs.size() - before;
 }
 
-void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls, double skin,
-                     WallList& list) {
+void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls,
+                     const std::vector<double>& allow, WallList& list) {
   list.particle.clear();
   list.wall.clear();
   list.element.clear();
   list.slot.clear();
   list.offset.assign(p.n_owned + 1, 0);
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    append_wall_candidates(p, i, walls, skin, list);
+    append_wall_candidates(p, i, walls, 2 * allow[i], list);
     list.offset[i + 1] = static_cast<std::int32_t>(list.particle.size());
   }
   list.touching.clear();

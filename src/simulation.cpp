@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -40,6 +41,16 @@ Simulation::Simulation(const Scene& scene, const Comm& comm)
       halo_(dec_, comm.rank(), ghost_fields(law_)), store_(history_size(law_)),
       feed_(scene, materials_) {
   kernel_ = choose_pair_kernel(true, kernel_note_);
+  allowance_.half_skin = 0.5 * scene.neighbor.skin;
+  allowance_.dt = scene.time.dt;
+  const Vec3 edge = dec_.grid().cell_edge();
+  allowance_.cell_edge = edge.minCoeff();
+  double r_min = std::numeric_limits<double>::infinity();
+  for (const SpeciesSpec& sp : scene.species) {
+    allowance_.r_max = std::max(allowance_.r_max, 0.5 * sp.diameter);
+    r_min = std::min(r_min, 0.5 * sp.diameter);
+  }
+  max_allowance_ = allowance_.max_cap(r_min);
   std::vector<NewParticle> initial;
   // [init] particles keep their ids; explicit, packed and fed particles number on after them.
   for (const InitParticle& ip : scene.init.particles) {
@@ -117,20 +128,13 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
 // Adds new particles to the current lists instead of rebuilding them: a falling stream is fed
 // every few steps, and a rebuild for each event would dominate the run. Every rank inserts the
 // same particles: owned ones go after the owned range, ghosts (of cells next to this rank's)
-// at the end, and both sides extend the halo plan in insertion order. The new particles get
-// candidates with everything closer than r_a + r_b + skin and a smaller allowance, skin - R
-// where R is how far any particle here may still reach (its allowance plus how far it has
-// moved), so no unlisted pair can touch before the next rebuild. Particles farther away than
-// the ghost layer cannot touch within that allowance either. Returns false (and changes
-// nothing) when the allowance left is too small to be worth it; the caller then rebuilds.
+// at the end, and both sides extend the halo plan in insertion order. A new particle n gets its
+// own allowance a_n and candidates with everything closer than r_n + r_j + a_n + 2 A, A the
+// largest allowance: any other particle j has moved d_j <= a_j <= A since its lists were made
+// and may move a_j more, so no unlisted pair can touch before the next rebuild. A particle not
+// visible here (beyond the ghost layer) is at least a cell edge away from n's cell and cannot
+// reach it within a_n + a_j either (AllowanceRule).
 bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
-  const double skin = scene_.neighbor.skin, half_skin = 0.5 * skin;
-  double reach = 0;
-  for (std::size_t i = 0; i < p_.n_owned; ++i)
-    reach = std::max(reach, std::sqrt(allowance2_[i]) + (p_.x[i] - p_.x_rebuild[i]).norm());
-  const double allowance = std::min(half_skin, skin - comm_.max(reach)); // same on every rank
-  if (!(allowance > 0.1 * half_skin)) return false;
-
   const CellGrid& grid = dec_.grid();
   const int me = comm_.rank();
   std::vector<const NewParticle*> owned, ghosts;
@@ -188,13 +192,19 @@ bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
     fresh_slots.push_back(slot);
     halo_.add_recv(ghost_owner[q], slot);
   }
-  allowance2_.resize(p_.n_owned, allowance * allowance);
+  double gap = 0;
+  for (std::int32_t q : fresh_slots) {
+    const auto i = static_cast<std::size_t>(q);
+    const double a = allowance_(p_.v[i].norm(), p_.radius[i]);
+    gap = std::max(gap, a + 2 * max_allowance_);
+    if (i < p_.n_owned) allowance2_.push_back(a * a); // owned slots n0.. in order
+  }
   // The last pass's gather (read when history is next collected) covers the new owned
   // particles too: they touch nothing.
   if (gather_.offset.size() == n0 + 1) gather_.offset.resize(p_.n_owned + 1, gather_.offset.back());
-  add_pairs_of_new(p_, fresh_slots, skin, materials_.n_species(), pairs_);
+  add_pairs_of_new(p_, fresh_slots, gap, materials_.n_species(), pairs_);
   for (std::size_t i = n0; i < p_.n_owned; ++i) {
-    append_wall_candidates(p_, i, scene_.walls, skin, walls_);
+    append_wall_candidates(p_, i, scene_.walls, 2 * std::sqrt(allowance2_[i]), walls_);
     walls_.offset.push_back(static_cast<std::int32_t>(walls_.size()));
   }
   store_.grow(pairs_.size(), walls_.size());
@@ -292,16 +302,18 @@ void Simulation::rebuild() {
     // cache locality only and no result depends on it.
     if (sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1)) ++sorts_;
     for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
-    const double half_skin = 0.5 * scene_.neighbor.skin;
-    allowance2_.assign(p_.n_owned, half_skin * half_skin);
   }
   {
     ScopedPhase t(timers_, Phase::GhostBuild);
     halo_.rebuild(comm_, dec_, p_);
   }
   ScopedPhase t(timers_, Phase::Lists);
-  build_pair_list(p_, dec_.grid(), scene_.neighbor.skin, materials_.n_species(), pairs_);
-  build_wall_list(p_, scene_.walls, scene_.neighbor.skin, walls_);
+  allow_.resize(p_.size()); // owned and ghosts: the same function of the same bits
+  for (std::size_t i = 0; i < p_.size(); ++i) allow_[i] = allowance_(p_.v[i].norm(), p_.radius[i]);
+  allowance2_.resize(p_.n_owned);
+  for (std::size_t i = 0; i < p_.n_owned; ++i) allowance2_[i] = allow_[i] * allow_[i];
+  build_pair_list(p_, allow_, allowance_.half_skin, materials_.n_species(), pairs_);
+  build_wall_list(p_, scene_.walls, allow_, walls_);
   store_.attach(p_, pairs_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
@@ -426,6 +438,24 @@ std::size_t Simulation::memory_bytes() const {
        bytes(walls_.force) + bytes(walls_.torque);
   b += bytes(gather_.offset) + bytes(gather_.entry) + bytes(gather_.partner) + bytes(gather_.fill);
   return b + store_.bytes();
+}
+
+void select_pair_kernel(Simulation& sim, const std::string& choice, bool log) {
+  if (choice == "scalar") {
+    sim.set_pair_kernel(PairKernel::Scalar);
+  } else if (choice == "simd") {
+    std::string note;
+    if (choose_pair_kernel(true, note) != PairKernel::Simd4)
+      throw std::invalid_argument("--pair-kernel simd: " + note);
+    sim.set_pair_kernel(PairKernel::Simd4);
+  } else if (choice != "auto") {
+    throw std::invalid_argument("--pair-kernel " + choice + ": expected auto, simd or scalar");
+  }
+  if (!log) return;
+  std::printf("pair pass: %s", pair_kernel_name(sim.pair_kernel()));
+  if (choice == "auto" && !sim.pair_kernel_note().empty())
+    std::printf(" (%s)", sim.pair_kernel_note().c_str());
+  std::printf("\n");
 }
 
 } // namespace segdem

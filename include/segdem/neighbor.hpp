@@ -17,15 +17,31 @@ namespace segdem {
 bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& records,
                         double max_disorder);
 
-// Pairs closer than r_a + r_b + skin with at least one owned member, oriented by id.
-void build_pair_list(const Particles& p, const CellGrid& grid, double skin, int n_species,
-                     PairList& pairs);
-// Owned particles within skin of each wall.
-void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls, double skin,
-                     WallList& list);
-// Appends owned particle i's wall candidates (the caller keeps the CSR offsets).
+// How far a particle may move before the lists expire (its allowance): half the skin, more
+// for a fast particle (so a falling stream does not force a rebuild every few steps), but
+// never so much that a listed pair could reach past the ghost layer: a_i + a_j <= E - r_i - r_j
+// for any two particles when a_i <= (E - r_i - r_max) / 2, with E the ownership cell edge.
+// A pure function of speed and radius, so owner and ghost copies agree to the bit.
+struct AllowanceRule {
+  double half_skin = 0;
+  double dt = 0;
+  double steps_ahead = 20; // a fast particle's allowance lasts about this many steps
+  double cell_edge = 0;    // smallest ownership cell edge
+  double r_max = 0;        // largest particle radius of the scene
+  double operator()(double speed, double radius) const;
+  double max_cap(double r_min) const; // the largest allowance any particle can get
+};
+
+// Pairs closer than r_a + r_b + a_a + a_b (allowances by slot, owned and ghosts; `base` the
+// smallest, half the skin) with at least one owned member, oriented by id, each once.
+void build_pair_list(const Particles& p, const std::vector<double>& allow, double base,
+                     int n_species, PairList& pairs);
+// Owned particles within twice their allowance of each wall.
+void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls,
+                     const std::vector<double>& allow, WallList& list);
+// Appends owned particle i's wall candidates within `reach` (the caller keeps the offsets).
 void append_wall_candidates(const Particles& p, std::size_t i, const std::vector<WallSpec>& walls,
-                            double skin, WallList& list);
+                            double reach, WallList& list);
 // Appends the candidate pairs of the particles in slots `fresh` (just inserted, owned or
 // ghost) with every particle here, closer than r_a + r_b + skin, at least one member owned,
 // each pair once. Returns how many it added.

@@ -8,6 +8,7 @@
 #include "segdem/force_pass.hpp"
 #include "segdem/insertion.hpp"
 #include "segdem/materials.hpp"
+#include "segdem/neighbor.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/parallel/decomposition.hpp"
 #include "segdem/parallel/halo.hpp"
@@ -109,10 +110,18 @@ private:
   std::int64_t list_insertions_ = 0; // feed events added to the lists without a rebuild
   // Per owned particle: how far (squared) it may move from x_rebuild before the lists expire.
   std::vector<double> allowance2_;
+  std::vector<double> allow_; // allowance of every particle here (owned and ghosts) at the rebuild
+  AllowanceRule allowance_;
+  double max_allowance_ = 0;
   bool rebuild_pending_ = true;
   double max_overlap_ratio_ = 0;
   std::int64_t pair_contacts_ = 0, wall_contacts_ = 0;
   PhaseTimers timers_;
 };
+
+// Applies a --pair-kernel choice: "auto" keeps the set-up's (SIMD where the CPU allows it),
+// "scalar" forces the scalar pass, "simd" insists on the SIMD one (std::invalid_argument if
+// this build or CPU has none). Prints the outcome to stdout when `log`.
+void select_pair_kernel(Simulation& sim, const std::string& choice, bool log);
 
 } // namespace segdem

@@ -305,6 +305,11 @@ int run(const RunOptions& opt, const Comm& comm) {
   }
   std::ostream& log = std::cout;
   Simulation sim(scene, comm);
+  try {
+    select_pair_kernel(sim, opt.pair_kernel, comm.is_root());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   OutputSchedule output(sim, dir);
   if (restart) {
     const CheckpointHeader& h = restart->header;

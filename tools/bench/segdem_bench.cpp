@@ -176,6 +176,11 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "timed steps")->check(CLI::Range(std::int64_t{1}, kMaxSteps));
   app.add_option("--set", sets, "deck override key=value (repeatable)");
   app.add_option("--json", json_path, "also write the figures to this file as JSON");
+  std::string kernel = "auto";
+  app.add_option("--pair-kernel", kernel,
+                 "pair pass: auto (SIMD where the CPU allows), simd or scalar; all give bitwise "
+                 "the same results")
+      ->check(CLI::IsMember({"auto", "simd", "scalar"}));
   int code = 0;
   {
     const Comm comm;
@@ -183,6 +188,7 @@ int main(int argc, char** argv) {
       app.parse(argc, argv);
       const Scene scene = read_deck(deck, sets);
       Simulation sim(scene, comm);
+      select_pair_kernel(sim, kernel, comm.is_root());
       if (sim.pack_shortfall() > 0 && comm.is_root())
         std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
                      static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
@@ -207,8 +213,9 @@ int main(int argc, char** argv) {
         if (!json_path.empty()) {
           std::ofstream out(json_path);
           out << "{\"deck\": " << json_string(deck) << ", \"scene\": " << json_string(scene.name)
-              << ", \"ranks\": " << comm.size() << ", \"settle_steps\": " << settle
-              << ", \"timed\": " << json(windows.back());
+              << ", \"ranks\": " << comm.size()
+              << ", \"pair_kernel\": " << json_string(pair_kernel_name(sim.pair_kernel()))
+              << ", \"settle_steps\": " << settle << ", \"timed\": " << json(windows.back());
           if (windows.size() > 1) out << ", \"settle\": " << json(windows.front());
           out << "}\n";
           if (!out) throw std::runtime_error("cannot write --json file '" + json_path + "'");

@@ -14,6 +14,7 @@ struct RunOptions {
   std::vector<std::string> allow_deck_change; // deck keys that may differ on --resume
   std::string walltime;                       // budget; checkpoint and exit 0 before it ends
   bool overwrite = false;
+  std::string pair_kernel = "auto"; // auto | simd | scalar (bitwise the same results)
 };
 
 int check_command(const std::string& deck, const std::vector<std::string>& overrides);

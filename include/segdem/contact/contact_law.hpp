@@ -42,7 +42,7 @@ struct ContactLaw {
   // One contact (T = double) or a batch of them (T = a SIMD pack), one step. `history` points
   // at kHistory values owned by this contact (batch).
   template <class T>
-  ContactResultT<T> evaluate(const PairConstantsT<T>& c, const ContactKinematicsT<T>& k, T* history,
+  SEGDEM_LANE_INLINE ContactResultT<T> evaluate(const PairConstantsT<T>& c, const ContactKinematicsT<T>& k, T* history,
                              double dt) const {
     const Vec3T<T> zero{T(0.0), T(0.0), T(0.0)};
     ContactResultT<T> r{zero, zero, zero, T(0.0)};

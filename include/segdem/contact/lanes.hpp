@@ -8,6 +8,9 @@
 
 #include <cmath>
 
+// Kernels are small functions on small structs: they must be inlined into the pair loop.
+#define SEGDEM_LANE_INLINE inline __attribute__((always_inline))
+
 namespace segdem {
 
 template <class T>
@@ -39,49 +42,49 @@ struct LaneOps<double> {
 };
 
 template <class T, class M>
-T select(const M& m, const T& a, const T& b) {
+SEGDEM_LANE_INLINE T select(const M& m, const T& a, const T& b) {
   return LaneOps<T>::select(m, a, b);
 }
 template <class T>
-T lane_sqrt(const T& a) {
+SEGDEM_LANE_INLINE T lane_sqrt(const T& a) {
   return LaneOps<T>::sqrt(a);
 }
 
 template <class T>
-Vec3T<T> operator+(const Vec3T<T>& a, const Vec3T<T>& b) {
+SEGDEM_LANE_INLINE Vec3T<T> operator+(const Vec3T<T>& a, const Vec3T<T>& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
 template <class T>
-Vec3T<T> operator-(const Vec3T<T>& a, const Vec3T<T>& b) {
+SEGDEM_LANE_INLINE Vec3T<T> operator-(const Vec3T<T>& a, const Vec3T<T>& b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
 template <class T>
-Vec3T<T> operator*(const T& s, const Vec3T<T>& a) {
+SEGDEM_LANE_INLINE Vec3T<T> operator*(const T& s, const Vec3T<T>& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
 template <class T>
-Vec3T<T> operator/(const Vec3T<T>& a, const T& s) {
+SEGDEM_LANE_INLINE Vec3T<T> operator/(const Vec3T<T>& a, const T& s) {
   return {a.x / s, a.y / s, a.z / s};
 }
 template <class T>
-T dot(const Vec3T<T>& a, const Vec3T<T>& b) {
+SEGDEM_LANE_INLINE T dot(const Vec3T<T>& a, const Vec3T<T>& b) {
   return a.x * b.x + a.y * b.y + a.z * b.z; // left to right, as written
 }
 template <class T>
-Vec3T<T> cross(const Vec3T<T>& a, const Vec3T<T>& b) {
+SEGDEM_LANE_INLINE Vec3T<T> cross(const Vec3T<T>& a, const Vec3T<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 template <class T, class M>
-Vec3T<T> select(const M& m, const Vec3T<T>& a, const Vec3T<T>& b) {
+SEGDEM_LANE_INLINE Vec3T<T> select(const M& m, const Vec3T<T>& a, const Vec3T<T>& b) {
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
 // min(a, b) with std::min's rule (a unless b < a), spelled as a select so both lane types agree.
 template <class T>
-T lane_min(const T& a, const T& b) {
+SEGDEM_LANE_INLINE T lane_min(const T& a, const T& b) {
   return select(b < a, b, a);
 }
 template <class T>
-T lane_max(const T& a, const T& b) {
+SEGDEM_LANE_INLINE T lane_max(const T& a, const T& b) {
   return select(a < b, b, a);
 }
 

@@ -1,5 +1,6 @@
 // The 4-wide lane type of the SIMD pair pass: std::experimental::simd (GCC 12's Parallelism TS
-// v2, the road to C++26 std::simd) with four doubles, one AVX2 register. Chosen over xsimd and
+// v2, the road to C++26 std::simd) with four doubles, one AVX2 register (the native ABI of an
+// AVX2 build: the fixed_size ABI keeps its lanes in an array and is several times slower). Chosen over xsimd and
 // Eigen packets because it needs no extra package, its masks make the branch-free law read like
 // the scalar one, and the same kernel text compiles for both. Included only by the translation
 // unit compiled with -mavx2, so no AVX2 instruction can leak into the rest of the binary.
@@ -12,25 +13,26 @@
 namespace segdem {
 
 namespace stdx = std::experimental;
-using Pack4 = stdx::fixed_size_simd<double, 4>;
-using Mask4 = stdx::fixed_size_simd_mask<double, 4>;
+using Pack4 = stdx::native_simd<double>;
+using Mask4 = stdx::native_simd_mask<double>;
+static_assert(Pack4::size() == 4, "the SIMD pair pass is compiled for AVX2 (4 doubles)");
 
 template <>
 struct LaneOps<Pack4> {
   using Mask = Mask4;
-  static Pack4 select(const Mask4& m, const Pack4& a, const Pack4& b) {
+  SEGDEM_LANE_INLINE static Pack4 select(const Mask4& m, const Pack4& a, const Pack4& b) {
     Pack4 r = b;
     stdx::where(m, r) = a;
     return r;
   }
   static constexpr int kWidth = 4;
-  static Pack4 sqrt(const Pack4& a) { return stdx::sqrt(a); }
+  SEGDEM_LANE_INLINE static Pack4 sqrt(const Pack4& a) { return stdx::sqrt(a); }
   template <class F>
-  static Pack4 gather(F&& f) {
+  SEGDEM_LANE_INLINE static Pack4 gather(F&& f) {
     return Pack4([&](auto lane) { return f(static_cast<int>(lane)); });
   }
   template <class F>
-  static void scatter(const Pack4& v, F&& f) {
+  SEGDEM_LANE_INLINE static void scatter(const Pack4& v, F&& f) {
     for (int l = 0; l < 4; ++l) f(l, v[l]);
   }
   static double max_lane(const Pack4& v) { return stdx::hmax(v); }

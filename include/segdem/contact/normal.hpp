@@ -17,7 +17,7 @@ struct NormalHertzPolicy {
   static constexpr int kHistory = 0;
   static constexpr GhostFields kReads{}; // positions only
   template <class T>
-  static NormalForceT<T> evaluate(const PairConstantsT<T>& c, const T& delta, const T& u_n,
+  SEGDEM_LANE_INLINE static NormalForceT<T> evaluate(const PairConstantsT<T>& c, const T& delta, const T& u_n,
                                   bool clamp) {
     const T f_cn = c.hertz_k * delta * lane_sqrt(delta);
     return {f_cn, f_cn};
@@ -28,7 +28,7 @@ struct NormalHertzDampedPolicy {
   static constexpr int kHistory = 0;
   static constexpr GhostFields kReads{.velocity = true};
   template <class T>
-  static NormalForceT<T> evaluate(const PairConstantsT<T>& c, const T& delta, const T& u_n,
+  SEGDEM_LANE_INLINE static NormalForceT<T> evaluate(const PairConstantsT<T>& c, const T& delta, const T& u_n,
                                   bool clamp) {
     const T sqrt_delta = lane_sqrt(delta);
     const T f_cn = c.hertz_k * delta * sqrt_delta;

@@ -18,7 +18,7 @@ struct RollingConstantTorquePolicy {
   static constexpr GhostFields kReads{.omega = true, .contacts = true};
   // Torque on i (j gets the negation). w_rel = omega_i - omega_j.
   template <class T>
-  static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& w_rel,
+  SEGDEM_LANE_INLINE static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& w_rel,
                            const T& f_normal, double dt, const T& n_roll) {
     const Vec3T<T> w_t = w_rel - dot(w_rel, n) * n; // twisting part removed
     const T w_mag = lane_sqrt(dot(w_t, w_t));

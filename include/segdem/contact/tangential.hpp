@@ -21,7 +21,7 @@ struct TangentialMindlinPolicy {
   // the normal force of the Coulomb limit (F_cn, or the clamped total by choice); the damping
   // always uses the elastic F_cn (Table 1).
   template <class T>
-  static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& u,
+  SEGDEM_LANE_INLINE static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& u,
                            const T& delta, const T& f_cn, const T& f_cap, T* h, double dt,
                            bool rescale) {
     Vec3T<T> delta_t{h[0], h[1], h[2]};

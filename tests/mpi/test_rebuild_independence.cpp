@@ -1,0 +1,121 @@
+// Results do not depend on when the neighbour lists are rebuilt or on how the pair pass is
+// computed: only touching pairs enter the sums, in partner-id order, and history travels by
+// partner id. So the same pour onto a bed, run with skins of 0.1, 0.25, 0.5 and 1.0 mm (from a
+// rebuild every step or two to one every few dozen, with feed events joining the lists in
+// between), and with the scalar and the 4-wide SIMD pair pass, must end in exactly the same bits
+// on any number of ranks. A contact missed between rebuilds, a history lost or misfiled when a
+// feed event joins the lists, or a lane of the SIMD pass that rounds differently would each
+// show here as a difference.
+#include "segdem/simulation.hpp"
+#include "state_compare.hpp"
+#include "test_scenes.hpp"
+
+#include <cstdio>
+#include <gtest/gtest.h>
+#include <mpi.h>
+#include <string>
+
+using namespace segdem;
+using segdem::test::StateRecord;
+
+namespace {
+
+// A small bed packed in a closed cone, then a stream fed onto it while it settles.
+Scene pour_scene(double skin) {
+  Scene s = scenes::paper_scene(2e-5, 1.0);
+  s.name = "pour";
+  s.seed = 7;
+  s.domain_lo = Vec3(-0.05, -0.05, -0.005);
+  s.domain_hi = Vec3(0.05, 0.05, 0.09);
+  s.gravity = Vec3(0, 0, -9.81);
+  ConeWall c;
+  c.bottom_center = Vec3(0, 0, 0);
+  c.axis = Vec3(0, 0, 1);
+  c.bottom_radius = 0.01;
+  c.top_radius = 0.045;
+  c.height = 0.08;
+  WallSpec cone;
+  cone.name = "cone";
+  cone.shape = c;
+  PlaneWall plate;
+  plate.point = Vec3(0, 0, 0);
+  plate.normal = Vec3(0, 0, 1);
+  plate.outer_radius = 0.012;
+  WallSpec bottom;
+  bottom.name = "plate";
+  bottom.shape = plate;
+  s.walls = {cone, bottom};
+  s.pack.enabled = true;
+  s.pack.count = 500;
+  s.pack.lo = Vec3(-0.04, -0.04, 0.0);
+  s.pack.hi = Vec3(0.04, 0.04, 0.05);
+  s.pack.max_attempts = 1000;
+  s.feed.enabled = true;
+  s.feed.shape = InletShape::Circle;
+  s.feed.center = Vec3(0, 0, 0.07);
+  s.feed.diameter = 0.03;
+  s.feed.region_height = 0.015;
+  s.feed.mass_rate = 0.05;
+  s.feed.velocity = Vec3(0, 0, -1.0);
+  s.feed.start_time = 0.02;
+  s.feed.interval = 0.002;
+  s.feed.target_count = 150;
+  s.feed.max_attempts = 50;
+  s.neighbor.skin = skin;
+  return s;
+}
+
+struct Outcome {
+  std::vector<StateRecord> state;
+  std::int64_t rebuilds = 0, list_insertions = 0, pair_contacts = 0;
+};
+
+Outcome run(double skin, const char* kernel, std::int64_t steps) {
+  const Comm world(MPI_COMM_WORLD);
+  Simulation sim(pour_scene(skin), world);
+  select_pair_kernel(sim, kernel, false);
+  sim.run_steps(steps);
+  Outcome o;
+  o.state = segdem::test::gather_sorted(world, sim.particles());
+  o.rebuilds = sim.rebuilds();
+  o.list_insertions = world.sum(sim.list_insertions());
+  o.pair_contacts = sim.stats().pair_contacts;
+  if (world.is_root())
+    std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld feed events joined "
+                "the lists, %lld pair contacts\n",
+                skin * 1e3, kernel, o.state.size(), static_cast<long long>(o.rebuilds),
+                static_cast<long long>(o.list_insertions), static_cast<long long>(o.pair_contacts));
+  return o;
+}
+
+constexpr std::int64_t kSteps = 3500; // the feed starts at step 1000
+
+TEST(RebuildIndependence, SkinsGiveIdenticalBits) {
+  const Outcome ref = run(0.5e-3, "scalar", kSteps);
+  ASSERT_GT(ref.state.size(), 500u) << "the feed should have added particles";
+  ASSERT_GT(ref.pair_contacts, 20) << "the pour should be in contact";
+  std::int64_t most = 0, fewest = ref.rebuilds;
+  for (double skin : {0.1e-3, 0.25e-3, 1.0e-3}) {
+    const Outcome o = run(skin, "scalar", kSteps);
+    EXPECT_EQ(segdem::test::first_difference(ref.state, o.state), "") << "skin " << skin;
+    most = std::max(most, o.rebuilds);
+    fewest = std::min(fewest, o.rebuilds);
+  }
+  EXPECT_GT(most, 2 * fewest) << "the skins should rebuild on very different schedules";
+  EXPECT_GT(ref.list_insertions, 0) << "feed events should join the lists without a rebuild";
+}
+
+TEST(RebuildIndependence, ScalarAndSimdPassesGiveIdenticalBits) {
+  std::string note;
+  if (choose_pair_kernel(true, note) != PairKernel::Simd4) {
+    // Not a skip: on a machine without the SIMD pass there is one pass, and it must be chosen.
+    Simulation sim(pour_scene(0.5e-3), Comm(MPI_COMM_WORLD));
+    EXPECT_EQ(sim.pair_kernel(), PairKernel::Scalar) << note;
+    return;
+  }
+  const Outcome scalar = run(0.5e-3, "scalar", kSteps);
+  const Outcome simd = run(0.5e-3, "simd", kSteps);
+  EXPECT_EQ(segdem::test::first_difference(scalar.state, simd.state), "");
+}
+
+} // namespace
