@@ -272,6 +272,157 @@ TEST(ContactLaw, CoulombCapUsesElasticNormalForce) {
   EXPECT_EQ(r.force_i.y(), 0.0) << "cap from the clamped F_n = 0";
 }
 
+// --- friction_normal = "clamped" (issue 11, bugs 1 and 2) --------------------------------------
+
+// The Coulomb limit from max(F_n, 0) must not change the Mindlin spring: approaching (F_n > F_cn),
+// the spring force at x = delta_t/delta_t,max is mu F_cn (1 - (1 - x)^1.5) and the initial
+// stiffness is 8 G* a, as with the elastic choice; the damping is c_t 2 sqrt(m* k_t) with k_t from
+// F_cn. Before the fix the spring scaled with F_n (k_t * F_n / F_cn).
+TEST(ContactLaw, ClampedFrictionKeepsMindlinSpringOnElasticForce) {
+  const double delta = 30e-6, mu = 0.6, ct = 0.3, dt = 1e-6;
+  const PairConstants c = constants(0, 0, mu, 0.3, ct);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  const double dt_max = phys::slip_ratio(mu) * delta;
+  const double kn = 2.0 * phys::e_star() * std::sqrt(c.r_eff * delta);
+  ContactKinematics k = kinematics(0, 0, delta);
+  k.u = Vec3(1.0, 0.0, 0.0); // approaching at 1 m/s: F_n = F_cn + F_dn well above F_cn
+  LawDampedMindlin law;
+  law.options.friction_uses_clamped = true;
+  {
+    double h[3] = {0, 0, 0};
+    const double f_n = -law.evaluate(c, k, h, dt).force_i.x();
+    ASSERT_GT(f_n, 2.0 * f_cn) << "the case needs F_n far from F_cn";
+  }
+  for (double x : {0.25, 0.5, 0.75}) {
+    double h[3] = {0.0, x * dt_max, 0.0};
+    const ContactResult r = law.evaluate(c, k, h, dt);
+    EXPECT_NEAR(-r.force_i.y(), mu * f_cn * (1.0 - std::pow(1.0 - x, 1.5)), 1e-12 * mu * f_cn)
+        << "x = " << x;
+    EXPECT_EQ(h[1], x * dt_max) << "sticking: the history is kept";
+  }
+  // Initial stiffness 8 G* a = 0.8235 k_n whatever F_n.
+  {
+    const double small = 1e-7 * dt_max;
+    double h[3] = {0.0, 0.0, small};
+    const ContactResult r = law.evaluate(c, k, h, dt);
+    EXPECT_NEAR(-r.force_i.z() / small / kn, 2.0 * (1 - phys::kNu) / (2 - phys::kNu), 1e-6);
+  }
+  // Tangent-stiffness damping from F_cn.
+  {
+    ContactKinematics kd = k;
+    kd.u = Vec3(1.0, 0.2, 0.0);
+    double h[3] = {0.0, 0.4 * dt_max, 0.0};
+    const ContactResult r = law.evaluate(c, kd, h, dt);
+    const double x = (0.4 * dt_max + 0.2 * dt) / dt_max;
+    const double kt = 1.5 * mu * f_cn * std::sqrt(1.0 - x) / dt_max;
+    const double f_el = mu * f_cn * (1.0 - std::pow(1.0 - x, 1.5));
+    const double f_d = ct * 2.0 * std::sqrt(c.m_eff * kt) * 0.2;
+    EXPECT_NEAR(-r.force_i.y(), f_el + f_d, 1e-12 * mu * f_cn);
+  }
+}
+
+// The same contact gives the same tangential force with either choice while the limit is not
+// reached (approaching, x < 1): the choice only moves the Coulomb limit.
+TEST(ContactLaw, ClampedFrictionEqualsElasticBelowTheLimit) {
+  const double delta = 30e-6, mu = 0.6, dt = 1e-6;
+  const PairConstants c = constants(1, 0, mu);
+  const double dt_max = phys::slip_ratio(mu) * delta;
+  ContactKinematics k = kinematics(1, 0, delta);
+  k.u = Vec3(0.5, 0.05, -0.03);
+  LawDampedMindlin elastic, clamped;
+  clamped.options.friction_uses_clamped = true;
+  double h1[3] = {0.0, 0.3 * dt_max, 0.2 * dt_max}, h2[3] = {0.0, 0.3 * dt_max, 0.2 * dt_max};
+  const ContactResult a = elastic.evaluate(c, k, h1, dt);
+  const ContactResult b = clamped.evaluate(c, k, h2, dt);
+  EXPECT_TRUE(phys::same_bits(a.force_i, b.force_i));
+  EXPECT_TRUE(phys::same_bits(a.torque_i, b.torque_i));
+  EXPECT_EQ(h1[1], h2[1]);
+  EXPECT_EQ(h1[2], h2[2]);
+}
+
+// Separating (0 < F_n < F_cn): the spring would exceed mu F_n, so the contact slides at mu F_n
+// and the history is truncated to x_c with 1 - (1 - x_c)^1.5 = F_n / F_cn; a reversal then
+// unloads at once. Before the fix the force was mu F_n (1 - (1 - x)^1.5) and nothing slid.
+TEST(ContactLaw, ClampedFrictionSlidesAtTheTotalNormalForce) {
+  const double delta = 30e-6, mu = 0.6, cn = 0.3, dt = 1e-6;
+  const PairConstants c = constants(0, 0, mu, cn, 0.0); // ct = 0: the spring alone
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  const double dt_max = phys::slip_ratio(mu) * delta;
+  const double kn = 2.0 * phys::e_star() * std::sqrt(c.r_eff * delta);
+  const double damp = cn * 2.0 * std::sqrt(c.m_eff * kn); // F_dn = damp u_n
+  const double u_n = -0.5 * f_cn / damp;                  // F_n = F_cn / 2
+  ContactKinematics k = kinematics(0, 0, delta);
+  k.u = Vec3(u_n, 0.0, 0.0);
+  LawDampedMindlin law;
+  law.options.friction_uses_clamped = true;
+  double h[3] = {0.0, 0.75 * dt_max, 0.0}; // spring 0.875 mu F_cn > mu F_n = 0.5 mu F_cn
+  ContactResult r = law.evaluate(c, k, h, dt);
+  const double f_n = -r.force_i.x();
+  ASSERT_NEAR(f_n, 0.5 * f_cn, 1e-9 * f_cn);
+  EXPECT_NEAR(-r.force_i.y(), mu * f_n, 1e-12 * mu * f_cn) << "Coulomb force mu F_n";
+  const double x_c = 1.0 - std::pow(1.0 - f_n / f_cn, 2.0 / 3.0);
+  EXPECT_NEAR(h[1], x_c * dt_max, 1e-12 * dt_max) << "truncated where the spring is mu F_n";
+  // The truncated spring gives exactly the limit: the next step without slip sticks there.
+  double h2[3] = {h[0], h[1], h[2]};
+  r = law.evaluate(c, k, h2, dt);
+  EXPECT_NEAR(-r.force_i.y(), mu * f_n, 1e-9 * mu * f_cn);
+  // Reverse the slip by 10 % of delta_t,max: the force falls below the limit at once.
+  ContactKinematics back = k;
+  back.u = Vec3(u_n, -0.1 * dt_max / dt, 0.0);
+  double h3[3] = {h[0], h[1], h[2]};
+  r = law.evaluate(c, back, h3, dt);
+  EXPECT_NEAR(h3[1], (x_c - 0.1) * dt_max, 1e-12 * dt_max);
+  EXPECT_LT(-r.force_i.y(), 0.8 * mu * f_n) << "unloads at once after the reversal";
+  EXPECT_GT(-r.force_i.y(), 0.0);
+}
+
+// F_n < 0 (clamp_normal = false, separating fast): no friction at all, for a sliding and for a
+// sticking history, and the history is cleared; the rolling torque (on F_cn) still opposes the
+// relative rolling. Before the fix mu F_n < 0 pushed i along its slip (driving it) and the
+// rolling torque mu_r F_n drove the spin.
+TEST(ContactLaw, ClampedFrictionNeverDrivenByTensileNormalForce) {
+  const double delta = 30e-6, mu = 0.6, dt = 1e-6;
+  const double mu_r = 0.025 * 4.0 * phys::r_star(0, 0);
+  const PairConstants c = constants(0, 0, mu, 0.3, 0.3, 8, mu_r);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  const double dt_max = phys::slip_ratio(mu) * delta;
+  LawDampedMindlinRolling law;
+  law.options.clamp_normal = false;
+  law.options.friction_uses_clamped = true;
+  for (double x : {0.3, 1.5}) { // sticking history, sliding history
+    ContactKinematics k = kinematics(0, 0, delta);
+    k.u = Vec3(-5.0, 0.2, 0.0); // F_n < 0; slipping along +y
+    k.w_rel = Vec3(0.0, 0.0, 40.0);
+    double h[3] = {0.0, x * dt_max, 0.0};
+    const ContactResult r = law.evaluate(c, k, h, dt);
+    ASSERT_GT(r.force_i.x(), 0.0) << "attractive total normal force (on i along +n)";
+    EXPECT_EQ(r.force_i.y(), 0.0) << "x = " << x;
+    EXPECT_EQ(r.force_i.z(), 0.0) << "x = " << x;
+    EXPECT_EQ(h[1], 0.0) << "no Coulomb limit, no stored spring";
+    EXPECT_NEAR(r.torque_i.z(), -mu_r * f_cn, 1e-12 * mu_r * f_cn)
+        << "rolling torque on F_cn, opposing w_rel";
+    EXPECT_NEAR(r.torque_i.x(), 0.0, 1e-30);
+    EXPECT_NEAR(r.torque_i.y(), 0.0, 1e-30);
+  }
+}
+
+// The rolling torque uses F_cn with either choice (approaching, F_n > F_cn): mu_r F_cn.
+TEST(ContactLaw, ClampedFrictionRollingTorqueOnElasticForce) {
+  const double delta = 30e-6, dt = 1e-6;
+  const double mu_r = 0.025 * 4.0 * phys::r_star(1, 0);
+  const PairConstants c = constants(1, 0, 0.6, 0.3, 0.3, 8, mu_r);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  ContactKinematics k = kinematics(1, 0, delta);
+  k.u = Vec3(1.0, 0.0, 0.0);
+  k.w_rel = Vec3(0.0, 30.0, 0.0);
+  LawDampedMindlinRolling law;
+  law.options.friction_uses_clamped = true;
+  double h[3] = {0, 0, 0};
+  const ContactResult r = law.evaluate(c, k, h, dt);
+  ASSERT_GT(-r.force_i.x(), 2.0 * f_cn);
+  EXPECT_NEAR(r.torque_i.y(), -mu_r * f_cn, 1e-13 * mu_r * f_cn);
+}
+
 // T_i = r_i x F_t with r_i = +R_i' n and T_j = r_j x (-F_t) with r_j = -R_j' n, so
 // T_j = (R_j'/R_i') T_i (physics.md 1.5).
 TEST(ContactLaw, TangentialTorques) {

@@ -18,7 +18,9 @@ namespace segdem {
 struct LawOptions {
   bool clamp_normal = true;
   bool rescale_history = false;
-  bool friction_uses_clamped = false; // Coulomb cap and rolling torque from F_n instead of F_cn
+  // The Coulomb limit (sliding force and safety clip) from max(F_n, 0) instead of F_cn. The
+  // Mindlin spring, its damping and the rolling torque use F_cn either way.
+  bool friction_uses_clamped = false;
 };
 
 template <class Normal, class Tangential, class Rolling>
@@ -50,18 +52,19 @@ struct ContactLaw {
     const NormalForceT<T> fn = Normal::evaluate(c, k.delta, u_n, options.clamp_normal);
     r.elastic_normal = fn.elastic;
     r.force_i = (-fn.total) * k.n;
-    const T friction_normal = options.friction_uses_clamped ? fn.total : fn.elastic;
     if constexpr (kTangential) {
-      const Vec3T<T> f_t =
-          Tangential::evaluate(c, k.n, k.u, k.delta, fn.elastic, friction_normal,
-                               history + kTangentialHistory, dt, options.rescale_history);
+      // A tensile total (clamp_normal = false) never drives friction: max(F_n, 0).
+      const T f_limit = options.friction_uses_clamped ? lane_max(fn.total, T(0.0)) : fn.elastic;
+      const Vec3T<T> f_t = Tangential::evaluate(
+          c, k.n, k.u, k.delta, fn.elastic, f_limit, history + kTangentialHistory, dt,
+          options.rescale_history, options.friction_uses_clamped);
       r.force_i = r.force_i + f_t;
       const Vec3T<T> nxf = cross(k.n, f_t); // T_i = r_i x F_t, T_j = r_j x (-F_t), r_j = -arm_j n
       r.torque_i = k.arm_i * nxf;
       r.torque_j = k.arm_j * nxf;
     }
     if constexpr (kRolling) {
-      const Vec3T<T> m = Rolling::evaluate(c, k.n, k.w_rel, friction_normal, dt, k.n_roll);
+      const Vec3T<T> m = Rolling::evaluate(c, k.n, k.w_rel, fn.elastic, dt, k.n_roll);
       r.torque_i = r.torque_i + m;
       r.torque_j = r.torque_j - m;
     }

@@ -15,8 +15,9 @@ struct Vec3T {
   T x, y, z;
 };
 
-// What a lane type must provide: its mask type, a select and a square root. Specialised here for
-// double and in lanes_simd.hpp for the 4-wide pack (found at instantiation, unlike overloads).
+// What a lane type must provide: its mask type, a select, a square and a cube root. Specialised
+// here for double and in lanes_simd.hpp for the 4-wide pack (found at instantiation, unlike
+// overloads).
 template <class T>
 struct LaneOps;
 
@@ -26,6 +27,7 @@ struct LaneOps<double> {
   static constexpr int kWidth = 1;
   static double select(bool m, double a, double b) { return m ? a : b; }
   static double sqrt(double a) { return std::sqrt(a); }
+  static double cbrt(double a) { return std::cbrt(a); }
   // A lane value from f(lane), and the lanes of v handed to f(lane, value).
   template <class F>
   static double gather(F&& f) {
@@ -45,6 +47,10 @@ T select(const M& m, const T& a, const T& b) {
 template <class T>
 T lane_sqrt(const T& a) {
   return LaneOps<T>::sqrt(a);
+}
+template <class T>
+T lane_cbrt(const T& a) {
+  return LaneOps<T>::cbrt(a);
 }
 
 template <class T>

@@ -7,6 +7,7 @@
 
 #include "segdem/contact/lanes.hpp"
 
+#include <cmath>
 #include <experimental/simd>
 
 namespace segdem {
@@ -25,6 +26,10 @@ struct LaneOps<Pack4> {
   }
   static constexpr int kWidth = 4;
   static Pack4 sqrt(const Pack4& a) { return stdx::sqrt(a); }
+  // Lane by lane through std::cbrt, so it is the scalar function's result to the bit.
+  static Pack4 cbrt(const Pack4& a) {
+    return Pack4([&](auto lane) { return std::cbrt(static_cast<double>(a[lane])); });
+  }
   template <class F>
   static Pack4 gather(F&& f) {
     return Pack4([&](auto lane) { return f(static_cast<int>(lane)); });

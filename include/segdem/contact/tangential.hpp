@@ -17,13 +17,17 @@ struct TangentialMindlinPolicy {
   static constexpr int kHistory = 3; // delta_t, the slip displacement of i relative to j
   static constexpr GhostFields kReads{.velocity = true, .omega = true};
 
-  // Returns the tangential force on i and updates the history `h` (kHistory lanes). `f_cap` is
-  // the normal force of the Coulomb limit (F_cn, or the clamped total by choice); the damping
-  // always uses the elastic F_cn (Table 1).
+  // Returns the tangential force on i and updates the history `h` (kHistory lanes).
+  // `f_cn`, the elastic normal force, scales the Mindlin spring, its damping and (through
+  // delta_n) the slip limit delta_t,max, always (physics.md 1.4). `f_limit` >= 0 is the normal
+  // force of the Coulomb limit mu f_limit: the sliding force and the safety clip. It is f_cn
+  // (Table 1) unless `limit_from_total` (friction_normal = "clamped": f_limit = max(F_n, 0));
+  // then the contact also slides as soon as the spring force reaches the limit, and the history
+  // is truncated to the displacement whose spring force equals the limit.
   template <class T>
   static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& u,
-                           const T& delta, const T& f_cn, const T& f_cap, T* h, double dt,
-                           bool rescale) {
+                           const T& delta, const T& f_cn, const T& f_limit, T* h, double dt,
+                           bool rescale, bool limit_from_total) {
     Vec3T<T> delta_t{h[0], h[1], h[2]};
     // Rotate the stored displacement into the current tangent plane, then accumulate.
     const T old_len2 = dot(delta_t, delta_t);
@@ -36,26 +40,40 @@ struct TangentialMindlinPolicy {
     const Vec3T<T> u_t = u - dot(u, n) * n;
     delta_t = delta_t + T(dt) * u_t;
 
-    const T limit = c.mu * f_cap; // Coulomb force
+    const T spring = c.mu * f_cn;   // the Mindlin spring's full-slip force
+    const T limit = c.mu * f_limit; // Coulomb force
     const T dt_max = c.slip_ratio * delta;
     const T len = lane_sqrt(dot(delta_t, delta_t));
     const Vec3T<T> dir = delta_t / len; // not finite where len == 0: masked below
 
     // Gross sliding: Coulomb force, no damping, history truncated to the slip limit.
-    const auto sliding = len >= dt_max;
+    auto sliding = len >= dt_max;
     const Vec3T<T> f_slide = (-limit) * dir;
-    const Vec3T<T> h_slide = dt_max * dir;
+    Vec3T<T> h_slide = dt_max * dir;
 
     // Sticking: Mindlin's partial slip with tangent-stiffness damping, then the safety clip
     // (physics.md 1.4.6). Not finite where sliding (sqrt of a negative): masked below.
     const T x = len / dt_max;
     const T s = lane_sqrt(T(1.0) - x);
     const T one_minus_x_15 = (T(1.0) - x) * s;
-    const Vec3T<T> f_elastic = ((-limit) * (T(1.0) - one_minus_x_15)) * dir;
+    const T f_spring = spring * (T(1.0) - one_minus_x_15);
+    const Vec3T<T> f_elastic = (-f_spring) * dir;
     const Vec3T<T> f_damp = ((-c.damp_t) * lane_sqrt(f_cn * s / dt_max)) * u_t;
     Vec3T<T> f = f_elastic + f_damp;
     const T mag2 = dot(f, f);
     f = select(mag2 > limit * limit, (limit / lane_sqrt(mag2)) * f, f);
+
+    if (limit_from_total) {
+      // The spring reached the Coulomb limit below delta_t,max (the limit is below mu F_cn):
+      // slide, and keep the displacement x_c delta_t,max where the spring force equals the
+      // limit, 1 - (1 - x_c)^1.5 = r = limit / spring, so that a reversal unloads at once.
+      // r >= 1 (the limit at or above mu F_cn) keeps delta_t,max; r = 0 clears the history.
+      sliding = sliding || (f_spring >= limit);
+      const T r = select(limit < spring, limit / spring, T(1.0));
+      const T q = T(1.0) - r;
+      const T x_c = T(1.0) - lane_cbrt(q * q);
+      h_slide = (x_c * dt_max) * dir;
+    }
 
     const auto zero = len == T(0.0);
     const auto slides = sliding && !zero;
