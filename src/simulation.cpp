@@ -239,9 +239,27 @@ void Simulation::compute_forces() {
   wall_contacts_ = fs.wall_contacts;
 }
 
+// The forces of the initial state F(x0, v0), for the first half-kick: a rebuild at x0 and one
+// force pass with the real dt (the rolling cap needs it). The tangential history that pass
+// wrote (u_t dt from v0) is zeroed again, so the first real step starts every contact from zero
+// history exactly as it would without this pass; only f, torque and the contact counts (the
+// rolling cap's N_roll) remain. The store stays consistent with the lists of this pass.
+void Simulation::prime_forces() {
+  if (primed_) return;
+  primed_ = true;
+  if (rebuild_due()) rebuild();
+  compute_forces();
+  if (const int w = store_.width(); w > 0) {
+    for (std::size_t t = 0; t < touch_.size(); ++t) std::fill_n(store_.pair_history(t), w, 0.0);
+    for (std::size_t t = 0; t < walls_.touching.size(); ++t)
+      std::fill_n(store_.wall_history(t), w, 0.0);
+  }
+}
+
 // One velocity-Verlet step. Forces are evaluated at the new positions with the half-step
 // velocities (ARCHITECTURE.md explains why).
 void Simulation::step() {
+  if (!primed_) prime_forces(); // once, before the first kick
   if (feed_.event_due(step_)) {
     ScopedPhase t(timers_, Phase::Feed);
     feed_event();
@@ -320,6 +338,7 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
   expected_ = expected;
   feed_.state() = feed;
   rebuild_pending_ = true;
+  primed_ = step > 0; // a later checkpoint carries the forces of its state
 }
 
 std::size_t Simulation::memory_bytes() const {

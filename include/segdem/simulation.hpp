@@ -39,6 +39,11 @@ public:
 
   void step();
   void run_steps(std::int64_t n);
+  // Evaluates the forces and torques of the initial state once, so the first half-kick feels
+  // the contacts of explicitly placed overlapping particles (allow_overlap), not only gravity.
+  // Called by the first step(); idempotent; a no-op after restore() of a step > 0 (the
+  // checkpoint carries the forces). Collective.
+  void prime_forces();
   std::int64_t steps_total() const; // duration / dt
   std::int64_t step_index() const { return step_; }
   double time() const { return static_cast<double>(step_) * scene_.time.dt; }
@@ -105,6 +110,7 @@ private:
   std::int64_t rebuilds_ = 0;
   std::int64_t sorts_ = 0;
   bool rebuild_pending_ = true;
+  bool primed_ = false; // the initial forces were evaluated (prime_forces)
   double max_overlap_ratio_ = 0;
   std::int64_t pair_contacts_ = 0, wall_contacts_ = 0;
   PhaseTimers timers_;

@@ -362,6 +362,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   StopConditions stop(dir, walltime);
   Progress progress(sim, log, scene.output.progress_interval);
   const std::int64_t n = sim.steps_total();
+  if (!resuming) sim.prime_forces(); // the initial snapshot shows the forces of the first kick
   check_finite(sim, dir, "in the initial state");
   if (!resuming && scene.output.snapshot_interval > 0) output.snapshot(sim); // the initial state
   StopReason reason = StopReason::None;

@@ -81,21 +81,24 @@ check_coincident_particles)
   ;;
 nan_stops_the_run)
   # With the opt-in the pair is accepted and the state turns NaN: the run must stop with the
-  # step, the particle id and a last state, exit non-zero, no checkpoint or final state.
+  # step, the particle id and a last state, exit non-zero, no checkpoint or final state. The
+  # forces of the initial state are evaluated before the first step (issue 11), so the
+  # coincident pair's NaN force is found at once, at step 0, before any snapshot is written.
   timeout 120 "$mpiexec" -n 2 --oversubscribe "$segdem" run "$deck" --out out \
     --set 'particle[1].position=[0.0,0.0,0.005]' --set 'particle[1].allow_overlap=true' \
     >log 2>&1
   status=$?
-  expect 3 log "^error: the state is not finite at step 10 " \
-    "particle 0 \(species 'small', rank [01]\): non-finite position \[nan, nan, nan\]" \
-    "2 particles have non-finite values" "the last state written to out/nonfinite_step_000000010.h5"
-  "$python" - out/nonfinite_step_000000010.h5 <<'PY' || fail "the last state is not readable or not the NaN state"
+  expect 3 log "^error: the state is not finite at step 0 " \
+    "particle 0 \(species 'small', rank [01]\): non-finite force \[nan, nan, nan\]" \
+    "2 particles have non-finite values" "the last state written to out/nonfinite_step_000000000.h5"
+  "$python" - out/nonfinite_step_000000000.h5 <<'PY' || fail "the last state is not readable or not the NaN state"
 import h5py, math, sys
 with h5py.File(sys.argv[1], "r") as f:
     x = f["particles/all/position"][...]
-    assert len(x) == 2 and all(math.isnan(v) for v in x.flatten()), x
+    force = f["particles/all/force"][...]
+    assert len(x) == 2 and all(math.isfinite(v) for v in x.flatten()), x
+    assert all(math.isnan(v) for v in force.flatten()), force
 PY
-  [ -f out/snap_000000.h5 ] || fail "the initial snapshot was lost"
   [ ! -e out/final.h5 ] || fail "a NaN run wrote final.h5"
   ! ls out/checkpoint_* >/dev/null 2>&1 || fail "a NaN run wrote a checkpoint"
   ;;

@@ -197,13 +197,14 @@ TEST(WallGeometry, ConePlaneCornerGetsBothContacts) {
   EXPECT_NEAR(wall_contact(c, x, r)->delta, d_face, 1e-12);
   EXPECT_NEAR((wall_contact(c, x, r)->n - n_face).norm(), 0.0, 1e-9);
 
-  // In a Simulation: both contacts are found and the force is the sum of the two Hertz forces
-  // (sphere at rest, no gravity: no damping, no friction).
+  // In a Simulation: both contacts are found and the force of the initial state (the one the
+  // first half-kick uses) is the sum of the two Hertz forces (sphere at rest, no gravity: no
+  // damping, no friction). After a step the sphere has moved and the overlaps changed.
   Scene s = phys::box_scene(1e-6, Vec3(-0.1, -0.1, -0.01), Vec3(0.1, 0.1, 0.15));
   s.walls = {WallSpec{"cone", c}, WallSpec{"floor", floor}};
   s.particles = {scenes::particle(0, x)};
   Simulation sim(s, Comm());
-  sim.step();
+  sim.prime_forces();
   const Particles& p = sim.particles();
   EXPECT_EQ(p.contacts[0], 2);
   const Vec3 expect =
