@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace segdem {
@@ -46,23 +47,10 @@ std::string columns(const std::vector<Row>& rows) {
   return out;
 }
 
-// A contact type of the scene: a species pair or a species with the walls.
-struct Contact {
-  std::string label;
-  const PairConstants* constants;
-  double d_small; // the smaller diameter involved
-};
+using Contact = deck::ContactType;
 
 std::vector<Contact> contacts(const Scene& s, const MaterialTable& m) {
-  std::vector<Contact> out;
-  const int n = m.n_species();
-  for (int a = 0; a < n; ++a)
-    for (int b = a; b < n; ++b)
-      out.push_back({s.species[a].name + "-" + s.species[b].name, &m.pair(a, b),
-                     std::min(s.species[a].diameter, s.species[b].diameter)});
-  for (int a = 0; a < n; ++a)
-    out.push_back({s.species[a].name + "-wall", &m.wall(a), s.species[a].diameter});
-  return out;
+  return deck::contact_types(s, m);
 }
 
 int smallest_species(const Scene& s) {
@@ -120,75 +108,26 @@ std::string time_section(const Scene& s, const MaterialTable& m) {
                    "(" + num(s.time.duration / s.time.dt) + " steps)"}});
 }
 
-// The lowest point particles can fall to: the lowest rim of a cone or cylinder wall or a
-// horizontal plane wall, not below the domain; the domain floor when there is none.
-double floor_z(const Scene& s) {
-  double z = std::numeric_limits<double>::infinity();
-  const auto rim = [](const Vec3& centre, const Vec3& axis, double r) {
-    return centre.z() - r * std::sqrt(std::max(0.0, 1 - axis.z() * axis.z()));
-  };
-  for (const WallSpec& w : s.walls) {
-    if (const auto* c = std::get_if<ConeWall>(&w.shape)) {
-      z = std::min({z, rim(c->bottom_center, c->axis, c->bottom_radius),
-                    rim(c->bottom_center + c->height * c->axis, c->axis, c->top_radius)});
-    } else if (const auto* c = std::get_if<CylinderWall>(&w.shape)) {
-      z = std::min({z, rim(c->bottom_center, c->axis, c->radius),
-                    rim(c->bottom_center + c->height * c->axis, c->axis, c->radius)});
-    } else if (const auto* p = std::get_if<PlaneWall>(&w.shape)) {
-      if (std::abs(p->normal.z()) > 1 - 1e-9) z = std::min(z, p->point.z());
-    }
-  }
-  return std::isfinite(z) ? std::max(z, s.domain_lo.z()) : s.domain_lo.z();
-}
-
-struct Impact {
-  double speed = 1;
-  std::string how;
-};
-
-// The expected normal impact speed: a particle starting at the feed (else the top of the pack
-// box, else the highest explicit particle) falling to the floor: sqrt(v0^2 + 2 g h).
-Impact impact(const Scene& s) {
-  const double g = s.gravity.norm(), floor = floor_z(s);
-  double top = floor, v0 = 0;
-  std::string from = "no feed, pack or particles";
-  if (s.feed.enabled) {
-    top = s.feed.center.z(), v0 = s.feed.velocity.norm(), from = "feed.center z";
-  } else if (s.pack.enabled) {
-    top = s.pack.hi.z(), v0 = s.pack.velocity.norm(), from = "pack.hi z";
-  } else if (!s.particles.empty()) {
-    from = "highest [[particle]] z";
-    for (const ParticleSpec& p : s.particles)
-      if (p.position.z() >= top) top = p.position.z(), v0 = p.velocity.norm();
-  }
-  const double h = std::max(0.0, top - floor);
-  Impact out;
-  out.speed = std::sqrt(v0 * v0 + 2 * g * h);
-  out.how = "sqrt(v0^2 + 2 g h) with v0 = " + num(v0) + " m/s, g = " + num(g) +
-            " m/s2, h = " + num(h) + " m (" + from + " " + num(top) + " - lowest wall point " +
-            num(floor) + ")";
-  if (out.speed <= 0) {
-    out.speed = 1;
-    out.how = "no fall height: a reference speed of 1 m/s";
-  }
-  return out;
-}
-
 std::string impact_section(const Scene& s, const MaterialTable& m) {
-  const Impact v = impact(s);
-  std::vector<Row> rows{{"contact", "t_c [s]", "steps/contact", "peak overlap/d"}};
+  const deck::ImpactEstimate v = deck::impact_estimate(s);
+  std::vector<Row> rows{{"contact", "t_c [s]", "steps/contact", "peak overlap/d", ""}};
   for (const Contact& c : contacts(s, m)) {
     const double t_c = MaterialTable::hertz_contact_time(*c.constants, v.speed);
     const double overlap = MaterialTable::hertz_peak_overlap(*c.constants, v.speed);
-    rows.push_back({c.label, num(t_c), num(t_c / s.time.dt), num(overlap / c.d_small)});
+    const double steps = t_c / s.time.dt;
+    rows.push_back({c.label, num(t_c), num(steps), num(overlap / c.d_small),
+                    steps < deck::kMinStepsPerContact ? "FEW STEPS (< 10)" : ""});
   }
   const int a = smallest_species(s);
   const PairConstants& small = m.pair(a, a);
   const double t_c = MaterialTable::hertz_contact_time(small, v.speed);
   const double d = s.species[static_cast<std::size_t>(a)].diameter;
-  return "Impact estimate (undamped Hertz, head-on at the impact speed; overlap / smaller d)\n" +
-         columns({{"impact speed", num(v.speed) + " m/s", v.how}}) + columns(rows) + "  " +
-         s.species[static_cast<std::size_t>(a)].name + "-" +
+  const std::string walls = s.contact.wall_material == WallMaterial::Rigid
+                                ? "rigid walls: E*_wall = E / (1 - nu^2)"
+                                : "walls of the particles' material";
+  return "Impact estimate (undamped Hertz, head-on at the impact speed; overlap / smaller d; " +
+         walls + ")\n" + columns({{"impact speed", num(v.speed) + " m/s", v.how}}) + columns(rows) +
+         "  " + s.species[static_cast<std::size_t>(a)].name + "-" +
          s.species[static_cast<std::size_t>(a)].name + " (smallest): " + num(t_c / s.time.dt) +
          " steps per contact, peak overlap " +
          num(MaterialTable::hertz_peak_overlap(small, v.speed) / d) + " d\n";
@@ -349,5 +288,84 @@ std::string derived_report(const Scene& scene) {
   out += cost_section(scene, total);
   return out;
 }
+
+namespace deck {
+
+std::vector<ContactType> contact_types(const Scene& s, const MaterialTable& m) {
+  std::vector<ContactType> out;
+  const int n = m.n_species();
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b)
+      out.push_back({s.species[a].name + "-" + s.species[b].name, &m.pair(a, b),
+                     std::min(s.species[a].diameter, s.species[b].diameter), false});
+  for (int a = 0; a < n; ++a)
+    out.push_back({s.species[a].name + "-wall", &m.wall(a), s.species[a].diameter, true});
+  return out;
+}
+
+namespace {
+
+// The lowest point particles can fall to: the lowest rim of a cone or cylinder wall or a
+// horizontal plane wall, not below the domain; the domain floor when there is none.
+double floor_z(const Scene& s) {
+  double z = std::numeric_limits<double>::infinity();
+  const auto rim = [](const Vec3& centre, const Vec3& axis, double r) {
+    return centre.z() - r * std::sqrt(std::max(0.0, 1 - axis.z() * axis.z()));
+  };
+  for (const WallSpec& w : s.walls) {
+    if (const auto* c = std::get_if<ConeWall>(&w.shape)) {
+      z = std::min({z, rim(c->bottom_center, c->axis, c->bottom_radius),
+                    rim(c->bottom_center + c->height * c->axis, c->axis, c->top_radius)});
+    } else if (const auto* c = std::get_if<CylinderWall>(&w.shape)) {
+      z = std::min({z, rim(c->bottom_center, c->axis, c->radius),
+                    rim(c->bottom_center + c->height * c->axis, c->axis, c->radius)});
+    } else if (const auto* p = std::get_if<PlaneWall>(&w.shape)) {
+      if (std::abs(p->normal.z()) > 1 - 1e-9) z = std::min(z, p->point.z());
+    }
+  }
+  return std::isfinite(z) ? std::max(z, s.domain_lo.z()) : s.domain_lo.z();
+}
+
+} // namespace
+
+// The expected normal impact speed: a particle starting at the feed (else the top of the pack
+// box, else the highest explicit particle) falling to the floor: sqrt(v0^2 + 2 g h).
+ImpactEstimate impact_estimate(const Scene& s) {
+  const double g = s.gravity.norm(), floor = floor_z(s);
+  double top = floor, v0 = 0;
+  std::string from = "no feed, pack or particles";
+  if (s.feed.enabled) {
+    top = s.feed.center.z(), v0 = s.feed.velocity.norm(), from = "feed.center z";
+  } else if (s.pack.enabled) {
+    top = s.pack.hi.z(), v0 = s.pack.velocity.norm(), from = "pack.hi z";
+  } else if (!s.particles.empty()) {
+    from = "highest [[particle]] z";
+    for (const ParticleSpec& p : s.particles)
+      if (p.position.z() >= top) top = p.position.z(), v0 = p.velocity.norm();
+  }
+  const double h = std::max(0.0, top - floor);
+  ImpactEstimate out;
+  out.speed = std::sqrt(v0 * v0 + 2 * g * h);
+  out.how = "sqrt(v0^2 + 2 g h) with v0 = " + num(v0) + " m/s, g = " + num(g) +
+            " m/s2, h = " + num(h) + " m (" + from + " " + num(top) + " - lowest wall point " +
+            num(floor) + ")";
+  if (!(out.speed > 0)) {
+    out.speed = 1;
+    out.how = "no fall height: a reference speed of 1 m/s";
+  }
+  return out;
+}
+
+std::vector<ShortContact> short_contacts(const Scene& s, const MaterialTable& m, double speed) {
+  std::vector<ShortContact> out;
+  for (const ContactType& c : contact_types(s, m)) {
+    if (c.wall && s.walls.empty()) continue; // no wall, no wall contact
+    const double t_c = MaterialTable::hertz_contact_time(*c.constants, speed);
+    if (t_c / s.time.dt < kMinStepsPerContact) out.push_back({c.label, t_c, t_c / s.time.dt});
+  }
+  return out;
+}
+
+} // namespace deck
 
 } // namespace segdem

@@ -188,6 +188,34 @@ void read_time(const Table& root, Scene& s) {
   check_step_count(t, s);
 }
 
+// Few steps per contact at the estimated impact speed, for any pair type and for the walls with
+// their own stiffness (a rigid wall, twice the E*, shortens the contact by 2^(-2/5)): a warning.
+// The Rayleigh-time guard above does not see the speed, the walls or the pair type. Run once
+// the feed, pack and particles are known (they set the impact speed).
+void check_steps_per_contact(const Table& root, Scene& s) {
+  const Table t = section(root, "time", kTimeKeys);
+  const MaterialTable materials(s);
+  const ImpactEstimate v = impact_estimate(s);
+  const std::vector<ShortContact> few = short_contacts(s, materials, v.speed);
+  if (few.empty()) return;
+  double t_min = few.front().t_c;
+  std::string list;
+  for (const ShortContact& c : few) {
+    list += (list.empty() ? "" : ", ") + c.label + " " + approx(c.steps);
+    t_min = std::min(t_min, c.t_c);
+  }
+  const std::string key = s.time.dt_auto && t.has("rayleigh_fraction") ? "rayleigh_fraction" : "dt";
+  const std::string dt = s.time.dt_auto ? " (dt = " + approx(s.time.dt) + " s)" : "";
+  s.warnings.push_back(
+      t.quoted(key) + dt + ": fewer than " + approx(kMinStepsPerContact) +
+      " steps per contact at the estimated impact speed " + approx(v.speed) +
+      " m/s (undamped Hertz t_c / dt: " + list +
+      "): restitution and energy loss of those impacts are off by several per cent "
+      "(physics.md 2, 8.3); dt <= " +
+      approx(t_min / kMinStepsPerContact) +
+      " s resolves every contact type (see steps/contact in segdem check)");
+}
+
 void read_neighbor(const Table& root, Scene& s) {
   const Table t = section(root, "neighbor", kNeighborKeys);
   double d_min = s.species.front().diameter, d_max = d_min;
@@ -288,6 +316,7 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   read_feed(root, s);
   read_pack(root, s);
   read_particles(root, s);
+  check_steps_per_contact(root, s);
   read_output(root, s);
   read_checkpoint(root, s);
   return s;

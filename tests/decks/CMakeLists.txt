@@ -2,7 +2,8 @@
 
 # The deck reader: good decks, the table of bad decks, --set overrides, the resolved deck.
 segdem_unit_test(test_deck test_deck.cpp)
-target_compile_definitions(test_deck PRIVATE SEGDEM_DECK_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(test_deck PRIVATE SEGDEM_DECK_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                            SEGDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The real CLI on every bad deck: `segdem check` must exit 2 with "error: ..." on stderr and
 # leave no output behind.

@@ -435,9 +435,10 @@ TEST(Overrides, AreRecordedInTheResolvedDeck) {
 
 // ------------------------------------------------------------------------------- warnings
 
+// (At these steps the contacts also get few steps: that is the second warning, tested below.)
 TEST(Warnings, DtAboveAFifthOfTheRayleighTimeWarns) {
   const Scene s = read_deck(good("hopper.toml"), {"time.dt=1.5e-5"});
-  ASSERT_EQ(s.warnings.size(), 1u);
+  ASSERT_EQ(s.warnings.size(), 2u);
   EXPECT_NE(s.warnings[0].find("--set time.dt=1.5e-5: time.dt = 1.5e-5"), std::string::npos);
   EXPECT_NE(s.warnings[0].find("above the usual 0.2 t_R(min)"), std::string::npos);
 }
@@ -446,8 +447,49 @@ TEST(Warnings, DtAboveTheStabilityLimitNeedsTheOptIn) {
   EXPECT_NE(deck_error(good("hopper.toml"), {"time.dt=3e-5"}).find("expected dt <= 0.5 t_R"),
             std::string::npos);
   const Scene s = read_deck(good("hopper.toml"), {"time.dt=3e-5", "time.allow_large_dt=true"});
-  ASSERT_EQ(s.warnings.size(), 1u);
+  ASSERT_EQ(s.warnings.size(), 2u);
   EXPECT_NE(s.warnings[0].find("above the stability limit"), std::string::npos);
+}
+
+// Steps per contact at the estimated impact speed (hopper.toml: feed at 0.3 m above the plug,
+// 2.43 m/s): the auto dt (0.2 t_R) gives 10.9 steps for small-small, so no warning; 1.5e-5 s
+// gives 7.6 and warns, naming every short contact type with its steps.
+TEST(Warnings, FewStepsPerContactAtTheImpactSpeedWarns) {
+  const auto steps_warning = [](const std::vector<std::string>& overrides) {
+    for (const std::string& w : read_deck(good("hopper.toml"), overrides).warnings)
+      if (w.find("steps per contact") != std::string::npos) return w;
+    return std::string();
+  };
+  EXPECT_EQ(steps_warning({}), "");
+  const std::string w = steps_warning({"time.dt=1.5e-5"});
+  EXPECT_NE(w.find("--set time.dt=1.5e-5: time.dt = 1.5e-5: fewer than 10 steps per contact at "
+                   "the estimated impact speed 2.426 m/s"),
+            std::string::npos)
+      << w;
+  EXPECT_NE(w.find("small-small 7.567, small-large 9.069, small-wall 8.692"), std::string::npos)
+      << w;
+  EXPECT_EQ(w.find("large-large"), std::string::npos) << "L-L still gets 17 steps: " << w;
+  // A rigid wall (twice the E*) shortens the wall contact by 2^(-2/5) = 0.76: at 1.1e-5 s every
+  // contact gets >= 10 steps with walls of the particles' material (small-wall 11.9), but
+  // small-wall gets 9.0 against a rigid wall.
+  EXPECT_EQ(steps_warning({"time.dt=1.1e-5"}), "");
+  const std::string r = steps_warning({"time.dt=1.1e-5", "contact.wall_material=rigid"});
+  EXPECT_NE(r.find("(undamped Hertz t_c / dt: small-wall 8.9"), std::string::npos) << r;
+}
+
+// The shipped decks at their own dt: the demo (1e-5 s, 1.25 m/s) resolves every contact with
+// at least 10 steps and gets no warning at all; the paper-dt decks (2.25e-5 s, allow_large_dt)
+// do get the warning, because at that dt contacts with a small sphere get 5-8 steps
+// (physics.md 2).
+TEST(Warnings, ShippedDecksAtTheirOwnDt) {
+  const std::string decks = std::string(SEGDEM_SOURCE_DIR) + "/decks/";
+  EXPECT_TRUE(read_deck(decks + "hopper-demo.toml").warnings.empty());
+  for (const char* name : {"hopper-paper-cone.toml", "hopper-paper-slot.toml"}) {
+    const Scene s = read_deck(decks + name);
+    bool few = false;
+    for (const std::string& w : s.warnings) few |= w.find("steps per contact") != std::string::npos;
+    EXPECT_TRUE(few) << name;
+  }
 }
 
 // ------------------------------------------------------------------------------ round trip
