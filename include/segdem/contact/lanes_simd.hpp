@@ -1,13 +1,15 @@
 // The 4-wide lane type of the SIMD pair pass: std::experimental::simd (GCC 12's Parallelism TS
 // v2, the road to C++26 std::simd) with four doubles, one AVX2 register (the native ABI of an
-// AVX2 build: the fixed_size ABI keeps its lanes in an array and is several times slower). Chosen over xsimd and
-// Eigen packets because it needs no extra package, its masks make the branch-free law read like
-// the scalar one, and the same kernel text compiles for both. Included only by the translation
-// unit compiled with -mavx2, so no AVX2 instruction can leak into the rest of the binary.
+// AVX2 build: the fixed_size ABI keeps its lanes in an array and is several times slower). Chosen
+// over xsimd and Eigen packets because it needs no extra package, its masks make the branch-free
+// law read like the scalar one, and the same kernel text compiles for both. Included only by the
+// translation unit compiled with -mavx2, so no AVX2 instruction can leak into the rest of the
+// binary.
 #pragma once
 
 #include "segdem/contact/lanes.hpp"
 
+#include <cmath>
 #include <experimental/simd>
 
 namespace segdem {
@@ -27,6 +29,10 @@ struct LaneOps<Pack4> {
   }
   static constexpr int kWidth = 4;
   SEGDEM_LANE_INLINE static Pack4 sqrt(const Pack4& a) { return stdx::sqrt(a); }
+  // Lane by lane through std::cbrt, so it is the scalar function's result to the bit.
+  SEGDEM_LANE_INLINE static Pack4 cbrt(const Pack4& a) {
+    return Pack4([&](auto lane) { return std::cbrt(static_cast<double>(a[lane])); });
+  }
   template <class F>
   SEGDEM_LANE_INLINE static Pack4 gather(F&& f) {
     return Pack4([&](auto lane) { return f(static_cast<int>(lane)); });
