@@ -324,9 +324,7 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
 
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  std::size_t b = bytes(p_.id) + bytes(p_.species) + bytes(p_.radius) + bytes(p_.mass) +
-                  bytes(p_.inertia) + bytes(p_.x) + bytes(p_.v) + bytes(p_.omega) + bytes(p_.f) +
-                  bytes(p_.torque) + bytes(p_.x_rebuild) + bytes(p_.contacts);
+  std::size_t b = p_.bytes();
   b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type);
   b += bytes(touch_.pair) + bytes(touch_.force_a) + bytes(touch_.torque_a) + bytes(touch_.torque_b);
   b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.element) + bytes(walls_.offset) +

@@ -1,5 +1,7 @@
 // Structure-of-arrays particle store. Owned particles occupy [0, n_owned); ghosts (copies of
 // particles owned by other ranks) follow in [n_owned, size()). No MPI here.
+// Every std::vector member has a line in the field registry (particle_fields.hpp), which the
+// bulk operations below, the halo, migration, checkpoints, snapshots and merge iterate over.
 #pragma once
 
 #include "segdem/types.hpp"
@@ -37,6 +39,8 @@ struct Particles {
   void permute(const std::vector<std::size_t>& order);
   // Moves the particle in slot `from` into slot `to` (used by compaction).
   void move_slot(std::size_t from, std::size_t to);
+  // Heap bytes held by the arrays (their capacity).
+  std::size_t bytes() const;
 };
 
 } // namespace segdem

@@ -1,5 +1,7 @@
 #include "segdem/parallel/halo.hpp"
 
+#include "segdem/particle_fields.hpp"
+
 #include <algorithm>
 #include <cstring>
 
@@ -7,13 +9,8 @@ namespace segdem {
 
 namespace {
 
-struct GhostRecord {
-  ParticleId id;
-  std::int32_t species;
-  std::int32_t contacts;
-  double radius, mass, inertia;
-  double x[3], v[3], w[3];
-};
+// A ghost record: the registry's ghosted fields of one particle, packed (particle_fields.hpp).
+constexpr std::size_t kGhostBytes = packed_bytes(kGhosted);
 
 constexpr int kTagCount = 101, kTagGhost = 102, kTagRefresh = 103;
 
@@ -69,36 +66,24 @@ void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
   for (std::size_t r = 0; r < ranks_.size(); ++r)
     n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
   exchange(comm, ranks_, n_out, n_in, kTagCount);
-  std::vector<std::vector<GhostRecord>> out(ranks_.size()), in(ranks_.size());
+  std::vector<std::vector<char>> out(ranks_.size()), in(ranks_.size());
   recv_count_.assign(ranks_.size(), 0);
+  std::size_t n_ghosts = 0;
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
-    for (std::int32_t i : send_[r]) {
-      GhostRecord g{};
-      g.id = p.id[i];
-      g.species = p.species[i];
-      g.contacts = p.contacts[i];
-      g.radius = p.radius[i];
-      g.mass = p.mass[i];
-      g.inertia = p.inertia[i];
-      for (int d = 0; d < 3; ++d) {
-        g.x[d] = p.x[i][d];
-        g.v[d] = p.v[i][d];
-        g.w[d] = p.omega[i][d];
-      }
-      out[r].push_back(g);
-    }
+    out[r].resize(send_[r].size() * kGhostBytes);
+    for (std::size_t k = 0; k < send_[r].size(); ++k)
+      pack_particle(p, static_cast<std::size_t>(send_[r][k]), kGhosted, &out[r][k * kGhostBytes]);
     recv_count_[r] = static_cast<std::size_t>(n_in[r][0]);
-    in[r].resize(recv_count_[r]);
+    in[r].resize(recv_count_[r] * kGhostBytes);
+    n_ghosts += recv_count_[r];
   }
   exchange(comm, ranks_, out, in, kTagGhost);
-  for (const auto& buf : in) {
-    for (const GhostRecord& g : buf) {
-      p.push_back(g.id, g.species, g.radius, g.mass, Vec3(g.x[0], g.x[1], g.x[2]),
-                  Vec3(g.v[0], g.v[1], g.v[2]), Vec3(g.w[0], g.w[1], g.w[2]));
-      p.inertia.back() = g.inertia; // bitwise the owner's value
-      p.contacts.back() = g.contacts;
-    }
-  }
+  // The ghosts' other fields stay blank (zero); the ghosted ones are bitwise the owner's.
+  std::size_t g = p.n_owned;
+  p.resize(p.n_owned + n_ghosts);
+  for (const auto& buf : in)
+    for (std::size_t q = 0; q < buf.size(); q += kGhostBytes)
+      unpack_particle(p, g++, kGhosted, &buf[q]);
 }
 
 void Halo::refresh(const Comm& comm, Particles& p) {

@@ -1,6 +1,7 @@
 #include "segdem/parallel/migrate.hpp"
 
 #include "segdem/neighbor.hpp"
+#include "segdem/particle_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,21 +12,9 @@ namespace segdem {
 
 namespace {
 
-struct ParticleRecord {
-  ParticleId id;
-  std::int32_t species;
-  std::int32_t contacts;
-  std::int64_t n_history;
-  double radius, mass, inertia;
-  double x[3], v[3], w[3], f[3], t[3], xr[3];
-};
-
-void put(double* d, const Vec3& v) {
-  for (int k = 0; k < 3; ++k) d[k] = v[k];
-}
-Vec3 get(const double* d) {
-  return Vec3(d[0], d[1], d[2]);
-}
+// A migrating particle: its history count (std::int64_t), then the registry's migrated fields,
+// packed (particle_fields.hpp), then its history records.
+constexpr std::size_t kMigratedBytes = packed_bytes(kMigrated);
 
 std::string describe(const Particles& p, std::size_t i, std::int64_t step) {
   std::ostringstream s;
@@ -116,22 +105,10 @@ std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
     const std::size_t i = leaving[q];
     const auto lo = records.records.begin() + records.offset[i],
                hi = records.records.begin() + records.offset[i + 1];
-    ParticleRecord r{};
-    r.id = p.id[i];
-    r.species = p.species[i];
-    r.contacts = p.contacts[i];
-    r.n_history = hi - lo;
-    r.radius = p.radius[i];
-    r.mass = p.mass[i];
-    r.inertia = p.inertia[i];
-    put(r.x, p.x[i]);
-    put(r.v, p.v[i]);
-    put(r.w, p.omega[i]);
-    put(r.f, p.f[i]);
-    put(r.t, p.torque[i]);
-    put(r.xr, p.x_rebuild[i]);
     auto& buf = out[static_cast<std::size_t>(dest[q])];
-    append_bytes(buf, r);
+    append_bytes(buf, static_cast<std::int64_t>(hi - lo));
+    buf.resize(buf.size() + kMigratedBytes);
+    pack_particle(p, i, kMigrated, buf.data() + buf.size() - kMigratedBytes);
     for (auto it = lo; it != hi; ++it) append_bytes(buf, *it);
   }
   if (!leaving.empty()) { // close the gaps, keeping particles and records aligned
@@ -157,16 +134,13 @@ std::size_t migrate(const Comm& comm, const Decomposition& dec, Particles& p,
   if (comm.size() == 1) return 0; // one rank: nothing can leave, no exchange to make
   const std::vector<char> in = all_to_all(comm, out);
   for (std::size_t off = 0; off < in.size();) {
-    ParticleRecord r;
-    std::memcpy(&r, &in[off], sizeof r);
-    off += sizeof r;
-    p.push_back(r.id, r.species, r.radius, r.mass, get(r.x), get(r.v), get(r.w));
-    p.inertia.back() = r.inertia;
-    p.contacts.back() = r.contacts;
-    p.f.back() = get(r.f);
-    p.torque.back() = get(r.t);
-    p.x_rebuild.back() = get(r.xr);
-    for (std::int64_t h = 0; h < r.n_history; ++h) {
+    std::int64_t n_history = 0;
+    std::memcpy(&n_history, &in[off], sizeof n_history);
+    off += sizeof n_history;
+    const std::size_t k = p.size();
+    p.resize(k + 1);
+    off += unpack_particle(p, k, kMigrated, &in[off]);
+    for (std::int64_t h = 0; h < n_history; ++h) {
       HistoryRecord hr;
       std::memcpy(&hr, &in[off], sizeof hr);
       off += sizeof hr;

@@ -12,7 +12,7 @@ core="include/segdem/contact/*.hpp src/contact/*.cpp
       include/segdem/force_pass.hpp src/force_pass.cpp
       include/segdem/walls.hpp src/walls.cpp
       include/segdem/materials.hpp src/materials.cpp
-      include/segdem/particles.hpp src/particles.cpp
+      include/segdem/particles.hpp include/segdem/particle_fields.hpp src/particles.cpp
       include/segdem/insertion.hpp src/insertion.cpp"
 forbidden='^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"](mpi\.h|hdf5\.h|H5[A-Za-z]*\.h|toml\+\+/|segdem/parallel/|segdem/io/|parallel/|io/)'
 
