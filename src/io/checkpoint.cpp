@@ -3,15 +3,16 @@
 #include "segdem/io/h5_file.hpp"
 #include "segdem/io/particle_state.hpp"
 #include "segdem/parallel/comm.hpp"
+#include "segdem/particle_fields.hpp"
 #include "segdem/version.hpp"
 
+#include <cstring>
 #include <filesystem>
+#include <type_traits>
 
 namespace segdem {
 
 namespace {
-
-static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
 struct Rows {
   hsize_t offset;
@@ -25,9 +26,8 @@ Rows rows(const Comm& comm, std::size_t local) {
           static_cast<hsize_t>(comm.sum(n))};
 }
 
-template <class T>
 void write_column(const h5::Object& group, const std::string& name, hid_t file_type, hid_t mem_type,
-                  const Rows& r, hsize_t width, const T* data, hid_t dxpl) {
+                  const Rows& r, hsize_t width, const void* data, hid_t dxpl) {
   std::vector<hsize_t> dims{r.total};
   if (width > 1) dims.push_back(width);
   h5::Object ds = h5::create_dataset(group, name, file_type, dims);
@@ -75,18 +75,11 @@ void write_file(const Comm& comm, const std::string& path, const Particles& p,
 
   const Rows r = rows(comm, p.n_owned);
   h5::Object g = h5::create_group(file, "particles");
-  const hid_t f64 = H5T_IEEE_F64LE, d = H5T_NATIVE_DOUBLE;
-  write_column(g, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, r, 1, p.id.data(), x);
-  write_column(g, "species", H5T_STD_I32LE, H5T_NATIVE_INT32, r, 1, p.species.data(), x);
-  write_column(g, "contacts", H5T_STD_I32LE, H5T_NATIVE_INT, r, 1, p.contacts.data(), x);
-  write_column(g, "radius", f64, d, r, 1, p.radius.data(), x);
-  write_column(g, "mass", f64, d, r, 1, p.mass.data(), x);
-  write_column(g, "inertia", f64, d, r, 1, p.inertia.data(), x);
-  write_column(g, "position", f64, d, r, 3, p.x.data()->data(), x);
-  write_column(g, "velocity", f64, d, r, 3, p.v.data()->data(), x);
-  write_column(g, "omega", f64, d, r, 3, p.omega.data()->data(), x);
-  write_column(g, "force", f64, d, r, 3, p.f.data()->data(), x);
-  write_column(g, "torque", f64, d, r, 3, p.torque.data()->data(), x);
+  for_each_field(p, [&](const FieldInfo& f, const auto& column) {
+    if (f.has(kCheckpointed))
+      write_column(g, std::string(f.name), h5::file_type(f.type), h5::native_type(f.type), r,
+                   hsize_t(f.components), column.data(), x);
+  });
 
   const Rows hr = rows(comm, records.size());
   std::vector<std::int64_t> owner(records.size()), partner(records.size()), element(records.size());
@@ -101,7 +94,7 @@ void write_file(const Comm& comm, const std::string& path, const Particles& p,
   write_column(hg, "owner", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, owner.data(), x);
   write_column(hg, "partner", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, partner.data(), x);
   write_column(hg, "element", H5T_STD_I64LE, H5T_NATIVE_INT64, hr, 1, element.data(), x);
-  write_column(hg, "value", f64, d, hr, kMaxHistory, value.data(), x);
+  write_column(hg, "value", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, hr, kMaxHistory, value.data(), x);
   g = h5::Object();
   hg = h5::Object();
   h5::close_file(file);
@@ -143,10 +136,13 @@ std::vector<T> column(const h5::Object& g, const std::string& name, hsize_t n, h
   return h5::read_all<T>(h5::open_dataset(g, name), dims);
 }
 
-void to_vec3(const std::vector<double>& flat, std::vector<Vec3>& out) {
-  out.resize(flat.size() / 3);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+// Reads a registry column (shape [n] or [n, components] checked) into `out`.
+template <class T>
+void read_field(const h5::Object& g, const FieldInfo& f, hsize_t n, std::vector<T>& out) {
+  using E = std::conditional_t<std::is_same_v<T, Vec3>, double, T>;
+  const std::vector<E> flat = column<E>(g, std::string(f.name), n, hsize_t(f.components));
+  out.resize(n);
+  if (n > 0) std::memcpy(field_bytes(out[0]), flat.data(), flat.size() * sizeof(E));
 }
 
 } // namespace
@@ -192,17 +188,10 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (d.size() != 1) throw std::runtime_error("'" + path + "' /particles/id is not 1-D");
   const hsize_t n = d[0];
   Particles& p = c.particles;
-  p.id = column<std::int64_t>(g, "id", n, 1);
-  p.species = column<std::int32_t>(g, "species", n, 1);
-  p.contacts = column<std::int32_t>(g, "contacts", n, 1);
-  p.radius = column<double>(g, "radius", n, 1);
-  p.mass = column<double>(g, "mass", n, 1);
-  p.inertia = column<double>(g, "inertia", n, 1);
-  to_vec3(column<double>(g, "position", n, 3), p.x);
-  to_vec3(column<double>(g, "velocity", n, 3), p.v);
-  to_vec3(column<double>(g, "omega", n, 3), p.omega);
-  to_vec3(column<double>(g, "force", n, 3), p.f);
-  to_vec3(column<double>(g, "torque", n, 3), p.torque);
+  for_each_field(p, [&](const FieldInfo& f, auto& column) {
+    if (f.has(kCheckpointed)) read_field(g, f, n, column);
+  });
+  p.resize(n); // the fields a checkpoint does not hold: blank
   p.x_rebuild = p.x;
   p.n_owned = p.id.size();
   if (static_cast<std::int64_t>(n) != c.header.expected)

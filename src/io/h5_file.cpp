@@ -161,6 +161,30 @@ std::vector<std::string> children(const Object& group) {
   return names;
 }
 
+hid_t file_type(ElementType t) {
+  switch (t) {
+  case ElementType::Int32:
+    return H5T_STD_I32LE;
+  case ElementType::Int64:
+    return H5T_STD_I64LE;
+  case ElementType::Float64:
+    break;
+  }
+  return H5T_IEEE_F64LE;
+}
+
+hid_t native_type(ElementType t) {
+  switch (t) {
+  case ElementType::Int32:
+    return H5T_NATIVE_INT32;
+  case ElementType::Int64:
+    return H5T_NATIVE_INT64;
+  case ElementType::Float64:
+    break;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
 Object create_dataset(const Object& parent, const std::string& name, hid_t type,
                       const std::vector<hsize_t>& d, hid_t dcpl) {
   const std::string path = parent.child_path(name);

@@ -19,26 +19,18 @@ namespace {
 
 constexpr const char* kAll = "particles/all";
 
-// One dataset of the layout: name, rows of `cols` values (1 = [N], 3 = [N,3]), integer or not.
-struct Field {
-  const char* name;
-  int cols;
-  bool integer;
-  const char* unit; // nullptr: dimensionless
-};
-constexpr Field kId{"id", 1, true, nullptr};
-constexpr Field kSpecies{"species", 1, true, nullptr};
-constexpr Field kRadius{"radius", 1, false, "m"};
-constexpr Field kPosition{"position", 3, false, "m"};
-constexpr Field kVelocity{"velocity", 3, false, "m s-1"};
-constexpr Field kOmega{"omega", 3, false, "s-1"};
-constexpr Field kCoordination{"coordination", 1, true, nullptr};
-constexpr Field kOwner{"owner_rank", 1, true, nullptr};
-constexpr Field kForce{"force", 3, false, "N"};
-constexpr Field kTorque{"torque", 3, false, "N m"};
+// The column the writer derives: the rank that owned each particle.
+const SnapshotColumn kOwnerColumn{"owner_rank", nullptr, 1, ElementType::Int32, false, false};
 
-std::vector<hsize_t> shape(const Field& f, hsize_t n) {
-  return f.cols == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, hsize_t(f.cols)};
+const SnapshotColumn& column_named(std::string_view name) {
+  for (const SnapshotColumn& c : snapshot_columns())
+    if (c.name == name) return c;
+  throw std::logic_error("no snapshot column '" + std::string(name) + "'");
+}
+
+std::vector<hsize_t> shape(const SnapshotColumn& c, hsize_t n) {
+  return c.components == 1 ? std::vector<hsize_t>{n}
+                           : std::vector<hsize_t>{n, hsize_t(c.components)};
 }
 
 // Every rank must reach the same verdict before the first collective call.
@@ -46,10 +38,11 @@ void check_inputs(const Comm& comm, const std::string& path, const Particles& p,
                   const SnapshotMeta& meta) {
   std::string problem;
   const std::size_t n = p.n_owned;
-  if (n > p.size() || p.species.size() < n || p.radius.size() < n || p.x.size() < n ||
-      p.v.size() < n || p.omega.size() < n || p.contacts.size() < n || p.f.size() < n ||
-      p.torque.size() < n)
-    problem = "particle arrays shorter than n_owned";
+  bool short_array = n > p.size();
+  for_each_field(p, [&](const FieldInfo&, const auto& column) {
+    short_array = short_array || column.size() < n;
+  });
+  if (short_array) problem = "particle arrays shorter than n_owned";
   std::set<std::string> seen;
   for (const auto& [name, value] : meta.observables)
     if (name.empty() || name.find('/') != std::string::npos || !seen.insert(name).second)
@@ -116,12 +109,11 @@ void write_root_only(const Comm& comm, const h5::Object& file, const SnapshotMet
   }
 }
 
-void write_field(const h5::Object& group, const Field& f, hid_t file_type, hid_t mem_type,
-                 std::int64_t n_total, std::int64_t offset, std::size_t n_local, const void* data,
-                 hid_t dxpl) {
-  h5::Object ds = h5::create_dataset(group, f.name, file_type, shape(f, hsize_t(n_total)));
-  if (f.unit) h5::write_attr(ds, "unit", std::string(f.unit));
-  h5::write_rows(ds, mem_type, hsize_t(offset), n_local, data, dxpl);
+h5::Object create_column(const h5::Object& group, const SnapshotColumn& c, std::int64_t n_total) {
+  h5::Object ds =
+      h5::create_dataset(group, c.name, h5::file_type(c.type), shape(c, hsize_t(n_total)));
+  if (c.unit) h5::write_attr(ds, "unit", std::string(c.unit));
+  return ds;
 }
 
 void write_file(const Comm& comm, const std::string& file_path, const Particles& p,
@@ -137,25 +129,23 @@ void write_file(const Comm& comm, const std::string& file_path, const Particles&
   write_root_only(comm, file, meta, x);
 
   h5::Object all = h5::open_group(file, kAll);
+  // The registry's columns (particle_fields.hpp) in its order, owner_rank after the ones always
+  // written, force and torque last.
+  const auto write_columns = [&](bool forces) {
+    for_each_field(p, [&](const FieldInfo& f, const auto& column) {
+      if (!f.has(kSnapshotted) || f.has(kForcesOnly) != forces) return;
+      const SnapshotColumn& c = column_named(f.snapshot_name);
+      h5::Object ds = create_column(all, c, n_total);
+      if (c.name == "species" && !meta.species_names.empty())
+        h5::write_attr(ds, "names", meta.species_names);
+      h5::write_rows(ds, h5::native_type(c.type), hsize_t(offset), n, column.data(), x);
+    });
+  };
+  write_columns(false);
   const std::vector<std::int32_t> owner(n, comm.rank());
-  write_field(all, kId, H5T_STD_I64LE, H5T_NATIVE_INT64, n_total, offset, n, p.id.data(), x);
-  {
-    h5::Object ds = h5::create_dataset(all, kSpecies.name, H5T_STD_I32LE, {hsize_t(n_total)});
-    if (!meta.species_names.empty()) h5::write_attr(ds, "names", meta.species_names);
-    h5::write_rows(ds, H5T_NATIVE_INT32, offset, n, p.species.data(), x);
-  }
-  const hid_t f64 = H5T_IEEE_F64LE, d = H5T_NATIVE_DOUBLE;
-  write_field(all, kRadius, f64, d, n_total, offset, n, p.radius.data(), x);
-  write_field(all, kPosition, f64, d, n_total, offset, n, p.x.data(), x);
-  write_field(all, kVelocity, f64, d, n_total, offset, n, p.v.data(), x);
-  write_field(all, kOmega, f64, d, n_total, offset, n, p.omega.data(), x);
-  write_field(all, kCoordination, H5T_STD_I32LE, H5T_NATIVE_INT, n_total, offset, n,
-              p.contacts.data(), x);
-  write_field(all, kOwner, H5T_STD_I32LE, H5T_NATIVE_INT32, n_total, offset, n, owner.data(), x);
-  if (opt.forces) {
-    write_field(all, kForce, f64, d, n_total, offset, n, p.f.data(), x);
-    write_field(all, kTorque, f64, d, n_total, offset, n, p.torque.data(), x);
-  }
+  h5::write_rows(create_column(all, kOwnerColumn, n_total), H5T_NATIVE_INT32, hsize_t(offset), n,
+                 owner.data(), x);
+  if (opt.forces) write_columns(true);
   all = h5::Object();
   h5::close_file(file);
 }
@@ -189,7 +179,7 @@ void write_snapshot(const Comm& comm, const std::string& path, const Particles& 
 
 namespace {
 
-h5::Object open_field(const h5::Object& all, const Field& f, hsize_t n) {
+h5::Object open_field(const h5::Object& all, const SnapshotColumn& f, hsize_t n) {
   h5::Object ds = h5::open_dataset(all, f.name);
   const std::vector<hsize_t> d = h5::dims(ds);
   if (d != shape(f, n))
@@ -197,15 +187,16 @@ h5::Object open_field(const h5::Object& all, const Field& f, hsize_t n) {
                              h5::dims_string(shape(f, n)) + " (N = " + std::to_string(n) +
                              " from /particles/all/id); the file is inconsistent");
   const H5T_class_t c = h5::type_info(ds).first;
-  if (c != (f.integer ? H5T_INTEGER : H5T_FLOAT))
-    throw std::runtime_error(ds.where() + ": expected " +
-                             (f.integer ? "integer" : "floating-point") + " data");
+  const bool integer = f.type != ElementType::Float64;
+  if (c != (integer ? H5T_INTEGER : H5T_FLOAT))
+    throw std::runtime_error(ds.where() + ": expected " + (integer ? "integer" : "floating-point") +
+                             " data");
   return ds;
 }
 
 template <class T>
-void read_field(const h5::Object& all, const Field& f, hsize_t n, std::vector<T>& out) {
-  h5::Object ds = open_field(all, f, n);
+void read_field(const h5::Object& all, std::string_view name, hsize_t n, std::vector<T>& out) {
+  h5::Object ds = open_field(all, column_named(name), n);
   out.resize(n);
   if constexpr (std::is_same_v<T, Vec3>)
     h5::read_rows(ds, H5T_NATIVE_DOUBLE, 0, n, out.data());
@@ -258,7 +249,7 @@ SnapshotData read_snapshot(const std::string& path, SnapshotFields fields) {
   SnapshotData s;
   read_header(file, s);
   h5::Object all = h5::open_group(file, kAll);
-  h5::Object ids = h5::open_dataset(all, kId.name);
+  h5::Object ids = h5::open_dataset(all, "id");
   const std::vector<hsize_t> d = h5::dims(ids);
   if (d.size() != 1)
     throw std::runtime_error(ids.where() + ": shape " + h5::dims_string(d) + ", expected [N]");
@@ -266,37 +257,78 @@ SnapshotData read_snapshot(const std::string& path, SnapshotFields fields) {
   s.n = static_cast<std::int64_t>(n);
 
   // Validate every dataset before reading any, so a damaged file fails the same way whichever
-  // fields are asked for.
-  for (const Field* f :
-       {&kId, &kSpecies, &kRadius, &kPosition, &kVelocity, &kOmega, &kCoordination, &kOwner})
-    open_field(all, *f, n);
-  const bool force = h5::exists(all, kForce.name), torque = h5::exists(all, kTorque.name);
-  if (force != torque)
-    throw std::runtime_error("'" + path + "': /particles/all/force and torque must come together");
-  if (force) {
-    open_field(all, kForce, n);
-    open_field(all, kTorque, n);
+  // fields are asked for. The force-only columns (force, torque) are optional, but together.
+  std::string optional_names;
+  int optional = 0, present = 0;
+  for (const SnapshotColumn& c : snapshot_columns()) {
+    if (!c.forces_only) {
+      open_field(all, c, n);
+      continue;
+    }
+    optional_names += (optional++ ? " and " : "") + c.name;
+    if (h5::exists(all, c.name)) ++present;
   }
-  h5::Object species = h5::open_dataset(all, kSpecies.name);
+  if (present != 0 && present != optional)
+    throw std::runtime_error("'" + path + "': /particles/all/" + optional_names +
+                             " must come together");
+  const bool force = optional > 0 && present == optional;
+  if (force)
+    for (const SnapshotColumn& c : snapshot_columns())
+      if (c.forces_only) open_field(all, c, n);
+  h5::Object species = h5::open_dataset(all, "species");
   if (h5::has_attr(species, "names"))
     s.meta.species_names = h5::read_attr_strings(species, "names");
   s.has_forces = force;
   if (fields == SnapshotFields::Header) return s;
 
-  read_field(all, kId, n, s.id);
-  read_field(all, kSpecies, n, s.species);
-  read_field(all, kRadius, n, s.radius);
+  read_field(all, "id", n, s.id);
+  read_field(all, "species", n, s.species);
+  read_field(all, "radius", n, s.radius);
   if (fields == SnapshotFields::Identity) return s;
-  read_field(all, kPosition, n, s.position);
-  read_field(all, kVelocity, n, s.velocity);
-  read_field(all, kOmega, n, s.omega);
-  read_field(all, kCoordination, n, s.coordination);
-  read_field(all, kOwner, n, s.owner_rank);
+  read_field(all, "position", n, s.position);
+  read_field(all, "velocity", n, s.velocity);
+  read_field(all, "omega", n, s.omega);
+  read_field(all, "coordination", n, s.coordination);
+  read_field(all, "owner_rank", n, s.owner_rank);
   if (force) {
-    read_field(all, kForce, n, s.force);
-    read_field(all, kTorque, n, s.torque);
+    read_field(all, "force", n, s.force);
+    read_field(all, "torque", n, s.torque);
   }
   return s;
+}
+
+const std::vector<SnapshotColumn>& snapshot_columns() {
+  static const std::vector<SnapshotColumn> columns = [] {
+    std::vector<SnapshotColumn> out;
+    const auto add = [&](bool forces) {
+      for (const FieldInfo& f : kParticleFieldInfo)
+        if (f.has(kSnapshotted) && f.has(kForcesOnly) == forces)
+          out.push_back({std::string(f.snapshot_name), f.unit, f.components, f.type,
+                         f.has(kPerParticle), forces});
+    };
+    add(false);
+    out.push_back(kOwnerColumn);
+    add(true);
+    return out;
+  }();
+  return columns;
+}
+
+std::vector<std::vector<char>> read_snapshot_columns(const std::string& path,
+                                                     const std::vector<SnapshotColumn>& columns) {
+  h5::Object file = h5::open_read(path);
+  h5::Object all = h5::open_group(file, kAll);
+  const std::vector<hsize_t> d = h5::dims(h5::open_dataset(all, "id"));
+  if (d.size() != 1)
+    throw std::runtime_error("'" + path + "' /particles/all/id: shape " + h5::dims_string(d) +
+                             ", expected [N]");
+  std::vector<std::vector<char>> out;
+  for (const SnapshotColumn& c : columns) {
+    h5::Object ds = open_field(all, c, d[0]);
+    out.emplace_back(d[0] * std::size_t(c.components) * element_bytes(c.type));
+    h5::read_rows(ds, h5::native_type(c.type), 0, d[0], out.back().data());
+  }
+  return out;
 }
 
 } // namespace segdem

@@ -1,5 +1,7 @@
 #include "segdem/io/xdmf.hpp"
 
+#include "segdem/io/snapshot.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,12 +22,35 @@ struct Array {
   bool per_frame;          // merged layout: a time series (value[T][N]...) or a per-id table
 };
 
-constexpr Array kPosition{"position", "Vector", "Float", 8, 3, true};
-constexpr Array kAttributes[] = {
-    {"radius", "Scalar", "Float", 8, 1, false}, {"species", "Scalar", "Int", 4, 1, false},
-    {"id", "Scalar", "Int", 8, 1, false},       {"velocity", "Vector", "Float", 8, 3, true},
-    {"omega", "Vector", "Float", 8, 3, true},   {"coordination", "Scalar", "Int", 4, 1, true},
+Array array_of(const SnapshotColumn& c) {
+  return {c.name.c_str(),
+          c.components == 3 ? "Vector" : "Scalar",
+          c.type == ElementType::Float64 ? "Float" : "Int",
+          int(element_bytes(c.type)),
+          c.components,
+          !c.per_particle};
+}
+
+// The geometry (position) and the attributes: every column written to every snapshot except the
+// geometry and the writer's owner_rank.
+struct Layout {
+  Array position;
+  std::vector<Array> attributes;
 };
+
+const Layout& layout() {
+  static const Layout l = [] {
+    Layout out{};
+    for (const SnapshotColumn& c : snapshot_columns()) {
+      if (c.name == "position")
+        out.position = array_of(c);
+      else if (!c.forces_only && c.name != "owner_rank")
+        out.attributes.push_back(array_of(c));
+    }
+    return out;
+  }();
+  return l;
+}
 
 std::string escape(const std::string& s) {
   std::string out;
@@ -104,9 +129,9 @@ void grid(std::ostream& os, std::size_t index, const std::string& file, double t
   os << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
      << "\" NodesPerElement=\"1\"/>\n";
   os << "        <Geometry GeometryType=\"XYZ\">\n";
-  item("          ", kPosition);
+  item("          ", layout().position);
   os << "        </Geometry>\n";
-  for (const Array& a : kAttributes) {
+  for (const Array& a : layout().attributes) {
     os << "        <Attribute Name=\"" << a.name << "\" AttributeType=\"" << a.kind
        << "\" Center=\"Node\">\n";
     item("          ", a);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -16,41 +17,49 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A time series /particles/all/<name>/{step, time, value[T][N](x3)}.
-struct Series {
-  const char* name;
-  int cols;
-  bool integer;
-  const char* unit;
-};
-constexpr Series kSeries[] = {
-    {"position", 3, false, "m"},      {"velocity", 3, false, "m s-1"},
-    {"omega", 3, false, "s-1"},       {"coordination", 1, true, nullptr},
-    {"owner_rank", 1, true, nullptr}, {"force", 3, false, "N"},
-    {"torque", 3, false, "N m"},
-};
+// The time series /particles/all/<name>/{step, time, value[T][N](x3)}: every snapshot column
+// that is not constant per particle (id, species and radius are per-id tables), in file order.
+std::vector<SnapshotColumn> series_columns(bool forces) {
+  std::vector<SnapshotColumn> out;
+  for (const SnapshotColumn& c : snapshot_columns())
+    if (!c.per_particle && (forces || !c.forces_only)) out.push_back(c);
+  return out;
+}
+
+// The padding of an absent particle: NaN, or kFillInt for integers, as one element's bytes.
+std::vector<char> fill_bytes(ElementType t) {
+  std::vector<char> b(element_bytes(t));
+  if (t == ElementType::Float64) {
+    const double f = kFillFloat;
+    std::memcpy(b.data(), &f, sizeof f);
+  } else if (t == ElementType::Int32) {
+    const std::int32_t f = kFillInt;
+    std::memcpy(b.data(), &f, sizeof f);
+  } else {
+    const std::int64_t f = kFillInt;
+    std::memcpy(b.data(), &f, sizeof f);
+  }
+  return b;
+}
 
 // value[T][N](x3), chunked about 1 MiB along the particle axis, with the padding as fill value.
-h5::Object create_value(const h5::Object& group, const Series& s, hsize_t frames, hsize_t n) {
-  const std::size_t elem = s.integer ? 4 : 8;
-  const hsize_t per_chunk = std::max<hsize_t>(1, (hsize_t(1) << 20) / (elem * hsize_t(s.cols)));
+h5::Object create_value(const h5::Object& group, const SnapshotColumn& s, hsize_t frames,
+                        hsize_t n) {
+  const std::size_t elem = element_bytes(s.type);
+  const hsize_t per_chunk =
+      std::max<hsize_t>(1, (hsize_t(1) << 20) / (elem * hsize_t(s.components)));
   std::vector<hsize_t> dims{frames, n}, chunk{1, std::max<hsize_t>(1, std::min(n, per_chunk))};
-  if (s.cols == 3) {
+  if (s.components == 3) {
     dims.push_back(3);
     chunk.push_back(3);
   }
   const std::string where = group.where();
   h5::Handle dcpl = h5::checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, where, "dcpl");
   h5::check(H5Pset_chunk(dcpl.get(), int(chunk.size()), chunk.data()), where, "cannot chunk");
-  const hid_t type = s.integer ? H5T_NATIVE_INT32 : H5T_NATIVE_DOUBLE;
-  const double fill_f = kFillFloat;
-  const std::int32_t fill_i = kFillInt;
-  h5::check(H5Pset_fill_value(dcpl.get(), type,
-                              s.integer ? static_cast<const void*>(&fill_i)
-                                        : static_cast<const void*>(&fill_f)),
-            where, "cannot set the fill value");
-  h5::Object value = h5::create_dataset(group, "value", s.integer ? H5T_STD_I32LE : H5T_IEEE_F64LE,
-                                        dims, dcpl.get());
+  const std::vector<char> fill = fill_bytes(s.type);
+  h5::check(H5Pset_fill_value(dcpl.get(), h5::native_type(s.type), fill.data()), where,
+            "cannot set the fill value");
+  h5::Object value = h5::create_dataset(group, "value", h5::file_type(s.type), dims, dcpl.get());
   if (s.unit) h5::write_attr(value, "unit", std::string(s.unit));
   return value;
 }
@@ -105,26 +114,32 @@ void write_metadata(const h5::Object& file, const RunIndex& index) {
   }
 }
 
-// Scatters one snapshot field into a full row (fill where a particle is absent) and writes it.
-template <class T, class Get>
-void write_row(const h5::Object& value, std::size_t t, std::size_t n_max, int cols,
-               const std::vector<std::size_t>& slot, T fill, Get get, std::vector<T>& row) {
-  row.assign(n_max * std::size_t(cols), fill);
+// Scatters one snapshot column (native bytes) into a full row (padding where a particle is
+// absent) and writes it as row t.
+void write_row(const h5::Object& value, std::size_t t, std::size_t n_max, const SnapshotColumn& c,
+               const std::vector<std::size_t>& slot, const std::vector<char>& column,
+               std::vector<char>& row) {
+  const std::size_t elem = element_bytes(c.type), width = elem * std::size_t(c.components);
+  const std::vector<char> fill = fill_bytes(c.type);
+  row.resize(n_max * width);
+  for (std::size_t k = 0; k < row.size(); k += elem) std::memcpy(&row[k], fill.data(), elem);
   for (std::size_t j = 0; j < slot.size(); ++j)
-    for (int c = 0; c < cols; ++c) row[slot[j] * cols + c] = get(j, c);
-  h5::write_rows(value, h5::native_type<T>(), t, 1, row.data());
+    std::memcpy(&row[slot[j] * width], &column[j * width], width);
+  h5::write_rows(value, h5::native_type(c.type), t, 1, row.data());
 }
 
 void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& values,
                    std::vector<h5::Object>& observables) {
-  std::vector<double> row_f;
-  std::vector<std::int32_t> row_i;
+  std::vector<char> row;
   const std::size_t n_max = index.ids.size();
+  const std::vector<SnapshotColumn> series = series_columns(index.forces);
   for (std::size_t t = 0; t < index.snapshots.size(); ++t) {
     const SnapshotEntry& e = index.snapshots[t];
     SnapshotData s;
+    std::vector<std::vector<char>> columns;
     try {
-      s = read_snapshot(e.path);
+      s = read_snapshot(e.path, SnapshotFields::Identity); // checks every dataset's shape
+      columns = read_snapshot_columns(e.path, series);
     } catch (const std::runtime_error& err) {
       throw MergeError(err.what());
     }
@@ -134,21 +149,8 @@ void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& val
     for (std::size_t j = 0; j < s.size(); ++j)
       slot[j] = std::size_t(std::lower_bound(index.ids.begin(), index.ids.end(), s.id[j]) -
                             index.ids.begin());
-    auto vec = [&](const std::vector<Vec3>& v) {
-      return [&v](std::size_t j, int c) { return v[j][c]; };
-    };
-    auto ints = [&](const std::vector<std::int32_t>& v) {
-      return [&v](std::size_t j, int) { return v[j]; };
-    };
-    write_row(values["position"], t, n_max, 3, slot, kFillFloat, vec(s.position), row_f);
-    write_row(values["velocity"], t, n_max, 3, slot, kFillFloat, vec(s.velocity), row_f);
-    write_row(values["omega"], t, n_max, 3, slot, kFillFloat, vec(s.omega), row_f);
-    write_row(values["coordination"], t, n_max, 1, slot, kFillInt, ints(s.coordination), row_i);
-    write_row(values["owner_rank"], t, n_max, 1, slot, kFillInt, ints(s.owner_rank), row_i);
-    if (index.forces) {
-      write_row(values["force"], t, n_max, 3, slot, kFillFloat, vec(s.force), row_f);
-      write_row(values["torque"], t, n_max, 3, slot, kFillFloat, vec(s.torque), row_f);
-    }
+    for (std::size_t k = 0; k < series.size(); ++k)
+      write_row(values[series[k].name], t, n_max, series[k], slot, columns[k], row);
     for (std::size_t k = 0; k < index.observables.size(); ++k) {
       double v = kFillFloat;
       for (const auto& [name, x] : e.observables)
@@ -206,9 +208,8 @@ void write_run(const RunIndex& index, const std::string& out) {
   const hsize_t frames = steps.size(), n_max = index.ids.size();
   h5::Object step, time;
   std::map<std::string, h5::Object> values;
-  for (const Series& s : kSeries) {
-    const std::string name = s.name;
-    if (!index.forces && (name == "force" || name == "torque")) continue;
+  for (const SnapshotColumn& s : series_columns(index.forces)) {
+    const std::string& name = s.name;
     h5::Object g = h5::create_group(all, name);
     if (!step.valid()) {
       step = write_table(g, "step", H5T_STD_I64LE, steps);

@@ -3,6 +3,8 @@
 // cannot read dataset (HDF5: ...)"). HDF5's own error printing is switched off.
 #pragma once
 
+#include "segdem/particle_fields.hpp"
+
 #include <cstdint>
 #include <hdf5.h>
 #include <mpi.h>
@@ -98,6 +100,10 @@ template <>
 inline hid_t native_type<std::int32_t>() {
   return H5T_NATIVE_INT32;
 }
+
+// The stored (little-endian) and native HDF5 types of a registry element type.
+hid_t file_type(ElementType t);
+hid_t native_type(ElementType t);
 
 // Dataset creation. A dcpl of H5P_DEFAULT gives contiguous storage with no fill writes.
 Object create_dataset(const Object& parent, const std::string& name, hid_t type,

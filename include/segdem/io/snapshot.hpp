@@ -3,6 +3,7 @@
 // [0, n_owned) of a Particles store plus metadata. A serial reader serves tests and tools.
 #pragma once
 
+#include "segdem/particle_fields.hpp"
 #include "segdem/particles.hpp"
 #include "segdem/types.hpp"
 
@@ -42,6 +43,19 @@ struct SnapshotOptions {
 void write_snapshot(const Comm& comm, const std::string& path, const Particles& p,
                     const SnapshotMeta& meta, const SnapshotOptions& opt = {});
 
+// One dataset of /particles/all, in file order: the registry's snapshotted fields
+// (particle_fields.hpp, kSnapshotted) with the derived owner_rank after the ones always written,
+// then the force-only ones. The writer, the reader's checks, XDMF and segdem-merge use this list.
+struct SnapshotColumn {
+  std::string name;
+  const char* unit = nullptr; // nullptr: dimensionless
+  int components = 1;         // [N] or [N, 3]
+  ElementType type = ElementType::Float64;
+  bool per_particle = false; // constant over a particle's life (merge: a per-id table)
+  bool forces_only = false;  // only with SnapshotOptions::forces
+};
+const std::vector<SnapshotColumn>& snapshot_columns();
+
 // "snap_000042.h5" for index 42 (six digits at least).
 std::string snapshot_file_name(std::int64_t index);
 
@@ -72,5 +86,11 @@ enum class SnapshotFields {
 // and shape against N = len(id)) before reading, and throws std::runtime_error naming the file
 // and the object: missing file, not HDF5, truncated, not a segdem snapshot, inconsistent lengths.
 SnapshotData read_snapshot(const std::string& path, SnapshotFields fields = SnapshotFields::All);
+
+// Serial. The given columns of a snapshot as native bytes (N rows of `components` elements of
+// `type`, file order), each checked for shape and type class. For tools that iterate the columns
+// (segdem-merge); read_snapshot checks the rest of the layout.
+std::vector<std::vector<char>> read_snapshot_columns(const std::string& path,
+                                                     const std::vector<SnapshotColumn>& columns);
 
 } // namespace segdem
