@@ -34,3 +34,12 @@ foreach(np 1 2 3 4)
   segdem_mpi_test(mpi_halo_plan_np${np} ${np} test_mpi_halo_plan)
   set_tests_properties(mpi_halo_plan_np${np} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The particle-field registry: every registered field through migration, the halo build, a
+# checkpoint, snapshots and segdem-merge, bit for bit; and the registry covers Particles.
+add_executable(test_mpi_field_registry test_field_registry.cpp)
+target_link_libraries(test_mpi_field_registry PRIVATE segdem_mpi_gtest_main segdem_merge_lib)
+foreach(np 1 2 3)
+  segdem_mpi_test(mpi_field_registry_np${np} ${np} test_mpi_field_registry)
+  set_tests_properties(mpi_field_registry_np${np} PROPERTIES TIMEOUT 300)
+endforeach()
