@@ -44,3 +44,12 @@ foreach(np 1 2)
   segdem_mpi_test(mpi_rebuild_independence_np${np} ${np} test_mpi_rebuild_independence)
   set_tests_properties(mpi_rebuild_independence_np${np} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The particle-field registry: every registered field through migration, the halo build, a
+# checkpoint, snapshots and segdem-merge, bit for bit; and the registry covers Particles.
+add_executable(test_mpi_field_registry test_field_registry.cpp)
+target_link_libraries(test_mpi_field_registry PRIVATE segdem_mpi_gtest_main segdem_merge_lib)
+foreach(np 1 2 3)
+  segdem_mpi_test(mpi_field_registry_np${np} ${np} test_mpi_field_registry)
+  set_tests_properties(mpi_field_registry_np${np} PROPERTIES TIMEOUT 300)
+endforeach()
