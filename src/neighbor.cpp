@@ -181,14 +181,12 @@ void append_wall_candidates(const Particles& p, std::size_t i, const std::vector
 }
 
 std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>& fresh,
-                             double skin, int n_species, PairList& pairs) {
+                             double skin, double r_max, int n_species, PairList& pairs) {
   // `skin` here is the new particle's gap bound: its allowance plus the most any other
   // particle may still move (twice the largest allowance).
   if (fresh.empty()) return 0;
   // Only particles near the new ones can be partners: one pass with a box test, then all
   // pairs among the few that remain.
-  double r_max = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
   Vec3 lo = p.x[static_cast<std::size_t>(fresh[0])], hi = lo;
   for (std::int32_t s : fresh) {
     lo = lo.cwiseMin(p.x[static_cast<std::size_t>(s)]);

@@ -101,7 +101,10 @@ void Simulation::clear_lists() {
 // here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::insert(const std::vector<NewParticle>& fresh) {
   if (fresh.empty()) return; // every rank saw the same empty list: nothing changes, no rebuild
-  if (!rebuild_pending_ && insert_into_lists(fresh)) return;
+  if (!rebuild_pending_) {   // the lists are current: extend them
+    insert_into_lists(fresh);
+    return;
+  }
   const CellGrid& grid = dec_.grid();
   store_.stash(p_, pairs_, touch_, gather_, walls_);
   p_.drop_ghosts();
@@ -134,7 +137,7 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
 // and may move a_j more, so no unlisted pair can touch before the next rebuild. A particle not
 // visible here (beyond the ghost layer) is at least a cell edge away from n's cell and cannot
 // reach it within a_n + a_j either (AllowanceRule).
-bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
+void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
   const CellGrid& grid = dec_.grid();
   const int me = comm_.rank();
   std::vector<const NewParticle*> owned, ghosts;
@@ -202,7 +205,7 @@ bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
   // The last pass's gather (read when history is next collected) covers the new owned
   // particles too: they touch nothing.
   if (gather_.offset.size() == n0 + 1) gather_.offset.resize(p_.n_owned + 1, gather_.offset.back());
-  add_pairs_of_new(p_, fresh_slots, gap, materials_.n_species(), pairs_);
+  add_pairs_of_new(p_, fresh_slots, gap, allowance_.r_max, materials_.n_species(), pairs_);
   for (std::size_t i = n0; i < p_.n_owned; ++i) {
     append_wall_candidates(p_, i, scene_.walls, 2 * std::sqrt(allowance2_[i]), walls_);
     walls_.offset.push_back(static_cast<std::int32_t>(walls_.size()));
@@ -210,7 +213,6 @@ bool Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
   store_.grow(pairs_.size(), walls_.size());
   expected_ += static_cast<std::int64_t>(fresh.size());
   ++list_insertions_;
-  return true;
 }
 
 void Simulation::feed_event() {
@@ -300,7 +302,7 @@ void Simulation::rebuild() {
     if (n != expected_) throw LostParticleError(ownership_report(n));
     // Re-sort only when a tenth of the particles are out of cell order: the order is for
     // cache locality only and no result depends on it.
-    if (sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1)) ++sorts_;
+    sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1);
     for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
   }
   {

@@ -32,7 +32,6 @@ inline ParticleId wall_partner(int wall) {
 struct ParticleRecords {
   std::vector<std::int32_t> offset{0};
   std::vector<HistoryRecord> records;
-  std::size_t particles() const { return offset.size() - 1; }
   void clear() {
     offset.assign(1, 0);
     records.clear();

@@ -37,7 +37,6 @@ public:
              const GatherList& gather, const WallList& walls);
   // The stashed records, aligned with the owned slots; migration and sorting move them along.
   ParticleRecords& stashed() { return stash_; }
-  bool has_stash() const { return stashed_; }
   // Replaces the stash by checkpoint records (any order; those not owned here are dropped).
   void stash_records(const Particles& p, const std::vector<HistoryRecord>& records);
   // Gives the new candidate lists of a rebuild the stashed history by partner id and empties

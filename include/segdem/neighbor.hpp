@@ -44,9 +44,9 @@ void append_wall_candidates(const Particles& p, std::size_t i, const std::vector
                             double reach, WallList& list);
 // Appends the candidate pairs of the particles in slots `fresh` (just inserted, owned or
 // ghost) with every particle here, closer than r_a + r_b + skin, at least one member owned,
-// each pair once. Returns how many it added.
+// each pair once (r_max: the largest radius of the scene). Returns how many it added.
 std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>& fresh,
-                             double skin, int n_species, PairList& pairs);
+                             double skin, double r_max, int n_species, PairList& pairs);
 // Each owned particle's touching pairs in ascending partner id.
 void build_gather_list(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
                        GatherList& gather);

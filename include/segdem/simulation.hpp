@@ -60,7 +60,6 @@ public:
   const PhaseTimers& timers() const { return timers_; }
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return rebuilds_; }
-  std::int64_t sorts() const { return sorts_; }
   std::int64_t list_insertions() const { return list_insertions_; }
   // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
   PairKernel pair_kernel() const { return kernel_; }
@@ -81,7 +80,7 @@ public:
 
 private:
   void insert(const std::vector<NewParticle>& fresh);
-  bool insert_into_lists(const std::vector<NewParticle>& fresh); // collective
+  void insert_into_lists(const std::vector<NewParticle>& fresh); // lists must be current
   void clear_lists(); // the lists index particle slots: after slots change they are stale
   void feed_event();
   void kick_drift();
@@ -111,7 +110,6 @@ private:
   std::int64_t step_ = 0;
   std::int64_t pack_shortfall_ = 0;
   std::int64_t rebuilds_ = 0;
-  std::int64_t sorts_ = 0;
   std::int64_t list_insertions_ = 0; // feed events added to the lists without a rebuild
   // Per owned particle: how far (squared) it may move from x_rebuild before the lists expire.
   std::vector<double> allowance2_;

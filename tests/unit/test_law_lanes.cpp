@@ -102,8 +102,12 @@ bool same(const std::vector<double>& a, const std::vector<double>& b) {
 
 TEST(LawLanes, ScalarAndSimd4PassesAgreeBitwise) {
   std::string note;
-  if (choose_pair_kernel(true, note) != PairKernel::Simd4)
-    GTEST_SKIP() << "no 4-wide pass on this machine: " << note;
+  if (choose_pair_kernel(true, note) != PairKernel::Simd4) {
+    // Not a skip: without the 4-wide pass there is one pass, and it must be the one chosen.
+    EXPECT_EQ(choose_pair_kernel(true, note), PairKernel::Scalar) << note;
+    EXPECT_FALSE(note.empty()) << "the fallback must say why";
+    return;
+  }
   const double dt = 1e-5;
   int cases = 0;
   for (NormalModel normal : {NormalModel::Hertz, NormalModel::HertzDamped})
