@@ -10,3 +10,5 @@ segdem_sim_test(test_contact_law test_contact_law.cpp)
 segdem_sim_test(test_state_check test_state_check.cpp)
 segdem_sim_test(test_law_lanes test_law_lanes.cpp)
 segdem_sim_test(test_initial_forces test_initial_forces.cpp)
+# Partitioning library (no MPI).
+segdem_unit_test(test_partition test_partition.cpp)
