@@ -5,6 +5,7 @@
 #include "segdem/parallel/migrate.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -38,8 +39,8 @@ std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
 Simulation::Simulation(const Scene& scene, const Comm& comm)
     : scene_(scene), comm_(comm), materials_(scene), law_(make_contact_law(scene.contact)),
       dec_(Decomposition::horizontal_slabs(make_grid(scene), comm.size())),
-      halo_(dec_, comm.rank(), ghost_fields(law_)), store_(history_size(law_)),
-      feed_(scene, materials_) {
+      halo_(dec_, comm.rank(), ghost_fields(law_)), balancer_(scene.balance),
+      store_(history_size(law_)), feed_(scene, materials_) {
   kernel_ = choose_pair_kernel(true, kernel_note_);
   allowance_.half_skin = 0.5 * scene.neighbor.skin;
   allowance_.dt = scene.time.dt;
@@ -297,7 +298,7 @@ void Simulation::rebuild() {
     p_.drop_ghosts();
     clear_lists();
     check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
-    migrate(comm_, dec_, p_, store_.stashed());
+    migrated_ = migrate(comm_, dec_, p_, store_.stashed());
     const std::int64_t n = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
     if (n != expected_) throw LostParticleError(ownership_report(n));
     // Re-sort only when a tenth of the particles are out of cell order: the order is for
@@ -319,6 +320,37 @@ void Simulation::rebuild() {
   store_.attach(p_, pairs_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
+}
+
+void Simulation::set_cell_owners(std::vector<int> owner) {
+  dec_ = Decomposition(dec_.grid(), std::move(owner), comm_.size(), dec_.version() + 1);
+  rebuild_pending_ = true; // the halo sees the new version at the rebuild and replans
+}
+
+// At the start of a step, where the lists hold the last force pass (a rebuild here is like any
+// other: history is stashed from the touching contacts and attached to the new lists).
+void Simulation::balance() {
+  BalanceSample sample;
+  RebalanceEvent event;
+  std::optional<std::vector<int>> owner;
+  {
+    ScopedPhase t(timers_, Phase::Balance);
+    sample = balancer_.measure(comm_, dec_, p_, step_);
+    owner = balancer_.propose(comm_, dec_, p_, sample, event);
+  }
+  balance_samples_.push_back(sample);
+  if (event.step < 0) return; // nothing was tried
+  if (owner) {
+    const auto t0 = std::chrono::steady_clock::now();
+    set_cell_owners(std::move(*owner));
+    rebuild(); // timed in its own phases (migrate, ghost build, lists)
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    event.particles_migrated = comm_.sum(static_cast<std::int64_t>(migrated_));
+    event.seconds_migrate = comm_.max(s);
+    balancer_.note_cost(comm_.max(event.seconds_graph + event.seconds_partition) +
+                        event.seconds_migrate);
+  }
+  rebalance_events_.push_back(event);
 }
 
 void Simulation::compute_forces() {
@@ -366,6 +398,7 @@ void Simulation::prime_forces() {
 // velocities (ARCHITECTURE.md explains why).
 void Simulation::step() {
   if (!primed_) prime_forces(); // once, before the first kick
+  if (balancer_.due(step_)) balance();
   if (feed_.event_due(step_)) {
     ScopedPhase t(timers_, Phase::Feed);
     feed_event();
@@ -414,6 +447,7 @@ GlobalStats Simulation::stats() const {
   g.max_speed = comm_.max(vmax);
   g.local_max = comm_.max(static_cast<std::int64_t>(p_.n_owned));
   g.local_min = -comm_.max(-static_cast<std::int64_t>(p_.n_owned));
+  g.imbalance = balancer_.measure(comm_, dec_, p_, step_).imbalance;
   return g;
 }
 

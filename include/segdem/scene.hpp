@@ -173,6 +173,23 @@ struct CheckpointSpec {
   double wall_interval = 0; // wall seconds between checkpoints; 0: none on a wall schedule
 };
 
+// Load rebalancing (design.md 2.2): every check_every steps the per-rank work is measured; above
+// threshold (and when the predicted gain outweighs the cost) the cell -> rank map is recomputed.
+// Ownership only: results are bitwise the same whatever the map.
+enum class BalanceMethod { Static, Sfc, Metis };
+
+struct BalanceSpec {
+  // Static here, so scenes built in code keep the fixed slabs unless they ask; a deck's default
+  // is metis (io/deck.cpp).
+  BalanceMethod method = BalanceMethod::Static;
+  double threshold = 1.10;         // max/mean per-rank work that triggers a repartition
+  std::int64_t check_every = 100;  // steps between imbalance measurements
+  std::int64_t min_interval = 500; // steps at least between two repartitions
+  // Weigh the predicted gain against the measured cost of a rebalance; false repartitions
+  // whenever the threshold is passed and the new map is better (tests, method comparisons).
+  bool cost_check = true;
+};
+
 struct Scene {
   std::string name;
   std::uint64_t seed = 0;
@@ -190,6 +207,7 @@ struct Scene {
   NeighborSpec neighbor;
   OutputSpec output;
   CheckpointSpec checkpoint;
+  BalanceSpec balance;
   std::string source_path;   // the deck file
   std::string resolved_toml; // the deck with every default filled in, for logs and snapshots
   std::vector<std::string> warnings; // accepted but questionable choices, printed at start-up

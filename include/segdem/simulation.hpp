@@ -9,6 +9,7 @@
 #include "segdem/insertion.hpp"
 #include "segdem/materials.hpp"
 #include "segdem/neighbor.hpp"
+#include "segdem/parallel/balancer.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/parallel/decomposition.hpp"
 #include "segdem/parallel/halo.hpp"
@@ -32,6 +33,7 @@ struct GlobalStats {
   double max_overlap_ratio = 0;
   double max_speed = 0;
   std::int64_t local_max = 0, local_min = 0; // owned particles per rank, max and min
+  double imbalance = 1;                      // modelled work, max/mean over ranks (balancer)
 };
 
 class Simulation {
@@ -56,6 +58,15 @@ public:
   const MaterialTable& materials() const { return materials_; }
   const Decomposition& decomposition() const { return dec_; }
   const Halo& halo() const { return halo_; }
+  // Installs a new cell -> rank map (ownership only: results do not depend on it). The next
+  // step rebuilds, migrating particles and history and making a new halo plan. Collective in
+  // effect: every rank must install the same map before the next step.
+  void set_cell_owners(std::vector<int> owner);
+  const Balancer& balancer() const { return balancer_; }
+  // Imbalance measurements and repartition attempts so far (identical on every rank, except
+  // the descriptive fields of attempts, which rank 0 alone fills in).
+  const std::vector<BalanceSample>& balance_samples() const { return balance_samples_; }
+  const std::vector<RebalanceEvent>& rebalance_events() const { return rebalance_events_; }
   const Feed& feed() const { return feed_; }
   const PhaseTimers& timers() const { return timers_; }
   PhaseTimers& timers() { return timers_; }
@@ -87,6 +98,7 @@ private:
   void kick();
   bool rebuild_due() const; // collective
   void rebuild();
+  void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
   void compute_forces();
   std::string ownership_report(std::int64_t n) const; // collective
 
@@ -96,6 +108,10 @@ private:
   AnyContactLaw law_;
   Decomposition dec_;
   Halo halo_;
+  Balancer balancer_;
+  std::vector<BalanceSample> balance_samples_;
+  std::vector<RebalanceEvent> rebalance_events_;
+  std::size_t migrated_ = 0; // particles this rank sent away at the last rebuild
   Particles p_;
   PairList pairs_;
   TouchingPairs touch_;

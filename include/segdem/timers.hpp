@@ -20,13 +20,14 @@ enum class Phase {
   WallForces,
   Gather,
   Output,
+  Balance,
   Count
 };
 
 inline const char* phase_name(Phase p) {
   constexpr const char* names[] = {"feed",        "integrate", "rebuild?",     "migrate",
                                    "ghost build", "lists",     "halo refresh", "pair forces",
-                                   "wall forces", "gather",    "output"};
+                                   "wall forces", "gather",    "output",       "balance"};
   return names[static_cast<int>(p)];
 }
 

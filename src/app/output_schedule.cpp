@@ -35,8 +35,7 @@ SnapshotMeta snapshot_meta(const Simulation& sim) {
   m.observables.emplace_back("pair_contacts", static_cast<double>(g.pair_contacts));
   m.observables.emplace_back("wall_contacts", static_cast<double>(g.wall_contacts));
   m.observables.emplace_back("max_overlap_ratio", g.max_overlap_ratio);
-  const double mean = static_cast<double>(g.particles) / comm.size();
-  m.observables.emplace_back("imbalance", mean > 0 ? static_cast<double>(g.local_max) / mean : 1.0);
+  m.observables.emplace_back("imbalance", g.imbalance); // modelled work, max/mean over ranks
   return m;
 }
 

@@ -1,3 +1,4 @@
+#include "segdem/app/balance_log.hpp"
 #include "segdem/app/commands.hpp"
 #include "segdem/app/output_schedule.hpp"
 #include "segdem/app/state_check.hpp"
@@ -45,7 +46,8 @@ void remove_run_outputs(const std::string& dir) {
     const std::string name = entry.path().filename().string();
     const bool ours = name.rfind("snap_", 0) == 0 || name.rfind("checkpoint_", 0) == 0 ||
                       name.rfind("final", 0) == 0 || name.rfind("nonfinite_", 0) == 0 ||
-                      name == "particles.xdmf" || name == kDeckChangesFile;
+                      name == "particles.xdmf" || name == kDeckChangesFile ||
+                      name == "balance.csv" || name == "rebalance.csv";
     if (ours && entry.is_regular_file()) fs::remove(entry.path());
   }
 }
@@ -366,6 +368,8 @@ int run(const RunOptions& opt, const Comm& comm) {
   }
   StopConditions stop(dir, walltime);
   Progress progress(sim, log, scene.output.progress_interval);
+  BalanceLog balance_log(sim, dir);
+  if (comm.is_root()) balance_log.print_start(log);
   const std::int64_t n = sim.steps_total();
   if (!resuming) sim.prime_forces(); // the initial snapshot shows the forces of the first kick
   check_finite(sim, dir, "in the initial state");
@@ -380,6 +384,7 @@ int run(const RunOptions& opt, const Comm& comm) {
       check_finite(sim, dir, "found while a particle was reported lost");
       throw;
     }
+    balance_log.after_step(sim, log);
     progress.maybe_print(sim);
     // Every 10 steps and before anything is written: a scan of the owned particles, ~7 ns per
     // particle measured (30,000 particles, 2-core VM), i.e. 0.25 % of a 285 ns particle-step.
@@ -417,6 +422,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   }
   const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
   print_timing_table(sim, comm, wall, log);
+  balance_log.print_summary(sim, wall, log);
   if (comm.is_root()) {
     print_feed_report(sim, log);
     log << "performance: " << progress.ns_per_particle_step()

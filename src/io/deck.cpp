@@ -253,6 +253,20 @@ void read_checkpoint(const Table& root, Scene& s) {
       t.real("wall_interval", non_negative("wall-clock s between checkpoints; 0: none"), 0.0);
 }
 
+void read_balance(const Table& root, Scene& s) {
+  const Table t = section(root, "balance", kBalanceKeys);
+  BalanceSpec& b = s.balance;
+  b.method = t.choice("method", kBalanceMethods, BalanceMethod::Metis);
+  b.threshold =
+      t.real("threshold",
+             {1, false, kInf, false, "max/mean per-rank work that triggers a repartition"}, 1.10);
+  b.check_every =
+      t.integer("check_every", {1, 100'000'000, "steps between imbalance measurements"}, 100);
+  b.min_interval =
+      t.integer("min_interval", {1, 100'000'000, "steps at least between repartitions"}, 500);
+  b.cost_check = t.boolean("cost_check", true);
+}
+
 toml::table parse_toml(const std::string& text, const std::string& name) {
   try {
     return toml::parse(text, std::string_view(name));
@@ -319,6 +333,7 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   check_steps_per_contact(root, s);
   read_output(root, s);
   read_checkpoint(root, s);
+  read_balance(root, s);
   return s;
 }
 

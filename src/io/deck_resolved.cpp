@@ -220,6 +220,12 @@ void write_time(Writer& w, const Scene& s) {
   w.section("[checkpoint]");
   w.key("interval", number(s.checkpoint.interval));
   w.key("wall_interval", number(s.checkpoint.wall_interval));
+  w.section("[balance]");
+  w.key("method", choice(kBalanceMethods, s.balance.method));
+  w.key("threshold", number(s.balance.threshold));
+  w.key("check_every", std::to_string(s.balance.check_every));
+  w.key("min_interval", std::to_string(s.balance.min_interval));
+  w.key("cost_check", boolean(s.balance.cost_check));
 }
 
 // One comment line, whatever the text holds.

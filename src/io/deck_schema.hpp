@@ -16,8 +16,8 @@ using Keys = std::span<const std::string_view>;
 
 // Top-level sections. The ones in kArraySections are arrays of tables, written [[name]].
 inline constexpr std::string_view kRootKeys[]{
-    "run",  "domain", "gravity",  "species", "contact",  "wall",   "feed",
-    "pack", "init",   "particle", "time",    "neighbor", "output", "checkpoint"};
+    "run",  "domain",   "gravity", "species",  "contact", "wall",       "feed",   "pack",
+    "init", "particle", "time",    "neighbor", "output",  "checkpoint", "balance"};
 inline constexpr std::string_view kArraySections[]{"species", "wall", "particle"};
 
 inline constexpr std::string_view kRunKeys[]{"name", "seed"};
@@ -60,6 +60,8 @@ inline constexpr std::string_view kNeighborKeys[]{"skin", "cell_size"};
 inline constexpr std::string_view kOutputKeys[]{"progress_interval", "final_state",
                                                 "snapshot_interval", "snapshot_forces"};
 inline constexpr std::string_view kCheckpointKeys[]{"interval", "wall_interval"};
+inline constexpr std::string_view kBalanceKeys[]{"method", "threshold", "check_every",
+                                                 "min_interval", "cost_check"};
 
 // A named value of an enumerated key.
 template <class E>
@@ -81,6 +83,10 @@ inline constexpr std::array<Choice<RollingModel>, 2> kRollingModels{
 inline constexpr std::array<Choice<RollingPairRule>, 2> kRollingPairRules{
     {{"reduced_diameter", RollingPairRule::ReducedDiameter},
      {"mean_diameter", RollingPairRule::MeanDiameter}}};
+inline constexpr std::array<Choice<BalanceMethod>, 3> kBalanceMethods{
+    {{"static", BalanceMethod::Static},
+     {"sfc", BalanceMethod::Sfc},
+     {"metis", BalanceMethod::Metis}}};
 inline constexpr std::array<Choice<InletShape>, 2> kInletShapes{
     {{"circle", InletShape::Circle}, {"slot", InletShape::Slot}}};
 
@@ -130,7 +136,8 @@ inline Keys section_keys(std::string_view section) {
                         {"time", kTimeKeys},
                         {"neighbor", kNeighborKeys},
                         {"output", kOutputKeys},
-                        {"checkpoint", kCheckpointKeys}};
+                        {"checkpoint", kCheckpointKeys},
+                        {"balance", kBalanceKeys}};
   for (const Entry& e : entries)
     if (e.name == section) return e.keys;
   return {};

@@ -46,7 +46,6 @@ void Progress::maybe_print(const Simulation& sim) {
 void Progress::print_now(const Simulation& sim) {
   last_ = std::chrono::steady_clock::now();
   const GlobalStats g = sim.stats();
-  const int size = sim.comm().size();
   if (!sim.comm().is_root()) return;
   if (lines_ % 40 == 0) {
     out_ << "    step     time_s  particles   target  KE_J(per species)      ovl_max/d  "
@@ -57,8 +56,7 @@ void Progress::print_now(const Simulation& sim) {
   const double steps = static_cast<double>(sim.step_index() - start_step_);
   const double rate = wall > 0 ? steps / wall : 0;
   const double remaining = static_cast<double>(sim.steps_total() - sim.step_index());
-  const double mean = static_cast<double>(g.particles) / size;
-  const double imbalance = mean > 0 ? static_cast<double>(g.local_max) / mean : 1.0;
+  const double imbalance = g.imbalance;
   std::string ke;
   for (double e : g.kinetic_energy) {
     char b[24];

@@ -60,4 +60,12 @@ void Comm::broadcast_bytes(std::vector<char>& buf, int root) const {
   MPI_Bcast(buf.data(), static_cast<int>(n), MPI_BYTE, root, comm_);
 }
 
+void Comm::sum_to_root(std::vector<double>& v) const {
+  if (size_ == 1) return;
+  if (rank_ == 0)
+    MPI_Reduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, 0, comm_);
+  else
+    MPI_Reduce(v.data(), nullptr, static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, 0, comm_);
+}
+
 } // namespace segdem

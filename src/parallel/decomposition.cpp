@@ -37,8 +37,9 @@ std::array<int, 3> CellGrid::coords_of(CellIndex i) const {
   return {x, static_cast<int>(rest % dims_[1]), static_cast<int>(rest / dims_[1])};
 }
 
-Decomposition::Decomposition(CellGrid grid, std::vector<int> owner, int n_ranks)
-    : grid_(std::move(grid)), owner_(std::move(owner)), n_ranks_(n_ranks) {
+Decomposition::Decomposition(CellGrid grid, std::vector<int> owner, int n_ranks,
+                             std::int64_t version)
+    : grid_(std::move(grid)), owner_(std::move(owner)), n_ranks_(n_ranks), version_(version) {
   if (static_cast<CellIndex>(owner_.size()) != grid_.n_cells())
     throw std::invalid_argument("cell->rank map has the wrong size");
   for (int r : owner_)

@@ -40,10 +40,17 @@ int refresh_width(const GhostFields& f) {
 } // namespace
 
 Halo::Halo(const Decomposition& decomposition, int rank, GhostFields fields)
-    : ranks_(decomposition.neighbor_ranks(rank)), fields_(fields) {}
+    : rank_(rank), map_version_(decomposition.version()),
+      ranks_(decomposition.neighbor_ranks(rank)), fields_(fields) {}
 
 void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
   p.drop_ghosts();
+  if (dec.version() != map_version_) {
+    ranks_ = dec.neighbor_ranks(rank_);
+    map_version_ = dec.version();
+    send_.assign(ranks_.size(), {});
+    recv_slots_.assign(ranks_.size(), {});
+  }
   if (ranks_.empty()) return; // no neighbouring rank: no ghosts, no messages
   const CellGrid& grid = dec.grid();
   send_.assign(ranks_.size(), {});

@@ -4,22 +4,27 @@
 #include <cstdio>
 #include <gtest/gtest.h>
 #include <mpi.h>
+#include <string>
 
 namespace {
 
 class RankFailurePrinter : public ::testing::EmptyTestEventListener {
 public:
   explicit RankFailurePrinter(int rank) : rank_(rank) {}
+  // The name is kept here: asking UnitTest::current_test_info() from OnTestPartResult would
+  // take the lock AddTestPartResult already holds (a self-deadlock that hung failing tests).
+  void OnTestStart(const ::testing::TestInfo& t) override {
+    name_ = std::string(t.test_suite_name()) + "." + t.name();
+  }
   void OnTestPartResult(const ::testing::TestPartResult& r) override {
     if (!r.failed()) return;
-    const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::fprintf(stderr, "[rank %d] %s.%s: %s:%d: %s\n", rank_, t ? t->test_suite_name() : "?",
-                 t ? t->name() : "?", r.file_name() ? r.file_name() : "?", r.line_number(),
-                 r.summary());
+    std::fprintf(stderr, "[rank %d] %s: %s:%d: %s\n", rank_, name_.c_str(),
+                 r.file_name() ? r.file_name() : "?", r.line_number(), r.summary());
   }
 
 private:
   int rank_;
+  std::string name_ = "?";
 };
 
 } // namespace

@@ -13,7 +13,11 @@ set(SEGDEM_DETERMINISM_CASES
     "feed_onto_bed:Determinism.FeedOntoBed"
     "cell_boundaries:Determinism.CellBoundariesAndCorners"
     "all_in_one_cell:Determinism.AllInOneCell"
-    "loss_error:LossError.FastParticleCrossesCells")
+    "loss_error:LossError.FastParticleCrossesCells"
+    "rebalance_metis:Rebalance.MetisFill"
+    "rebalance_sfc:Rebalance.SfcOntoBed"
+    "rebalance_new_neighbours:Rebalance.NewNeighbourRanks"
+    "rebalance_all_in_one_cell:Rebalance.AllInOneCell")
 foreach(np 1 2 3 4)
   foreach(case IN LISTS SEGDEM_DETERMINISM_CASES)
     string(REPLACE ":" ";" parts "${case}")

@@ -19,11 +19,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <gtest/gtest.h>
 #include <map>
 #include <mpi.h>
 #include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -81,6 +83,15 @@ std::string broadcast_string(const Comm& comm, const std::string& s, int root) {
   return std::string(buf.begin(), buf.end());
 }
 
+std::string describe_event(const RebalanceEvent& e) {
+  char b[256];
+  std::snprintf(b, sizeof b, "step %lld %s (%s): imbalance %.3f -> %.3f, %lld cells moved %s",
+                static_cast<long long>(e.step), e.applied ? "rebalanced" : "kept the map",
+                e.method.c_str(), e.imbalance_before, e.imbalance_after,
+                static_cast<long long>(e.cells_moved), e.note.c_str());
+  return b;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -94,11 +105,16 @@ struct LockstepResult {
   std::int64_t rank_changes = 0; // particles seen on another rank than at the last checkpoint
   std::int64_t rebuilds = 0;
   std::int64_t max_pair_contacts = 0; // most touching pairs at a checkpoint
+  std::int64_t rebalances = 0;        // repartitions applied by the run under test
 };
+
+// Called on every rank between chunks of the run under test (not on the reference).
+using BetweenChunks = std::function<void(Simulation& par, std::int64_t steps_done)>;
 
 // Runs `scene` for `steps` steps on MPI_COMM_WORLD and, on rank 0, alone; compares every
 // `check_every` steps. Collective over MPI_COMM_WORLD.
-LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t check_every) {
+LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t check_every,
+                            const BetweenChunks& between = {}) {
   const Comm world(MPI_COMM_WORLD);
   RankZeroComm solo; // declared before the simulations: freed after them
   LockstepResult res;
@@ -168,10 +184,14 @@ LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t
                     " ranks, checkpoint after step " + std::to_string(res.steps) + ": " + problem;
     }
     res.particles = static_cast<std::int64_t>(got.size());
+    if (between && res.failure.empty() && res.steps < steps) between(par, res.steps);
   }
   const GlobalStats st = par.stats();
   res.rebuilds = par.rebuilds();
+  for (const RebalanceEvent& e : par.rebalance_events()) res.rebalances += e.applied ? 1 : 0;
   if (world.is_root()) {
+    for (const RebalanceEvent& e : par.rebalance_events())
+      std::printf("[%s] %s\n", scene.name.c_str(), describe_event(e).c_str());
     std::printf(
         "[%s] %d ranks: %lld steps, %lld particles, %lld pair + %lld wall contacts at "
         "the end, %lld rebuilds, up to %lld ghosts and %lld pair contacts, %lld rank changes; run "
@@ -391,7 +411,7 @@ TEST(Determinism, CellBoundariesAndCorners) {
 // floor through the cell's bottom face and rest on each other; one is pushed across the cut.
 // Fails (or hangs, caught by the ctest timeout) if a collective or a halo exchange mishandles an
 // empty rank or an empty message, or for the reasons of test 1.
-TEST(Determinism, AllInOneCell) {
+Scene all_in_one_cell() {
   Scene s = scenes::paper_scene(1e-5, 1.0);
   s.name = "all-in-one-cell";
   s.gravity = Vec3(0, 0, -9.81);
@@ -422,12 +442,124 @@ TEST(Determinism, AllInOneCell) {
       add((a - 0.5) * pitch, (b - 0.5) * pitch, 2.5e-3, v);
     }
   for (const ParticleSpec& ps : s.particles)
-    ASSERT_EQ(g.index(g.coords(ps.position)), g.index(cell)) << "a particle is outside the cell";
-  const LockstepResult r = run_lockstep(s, 6000, 500);
+    if (g.index(g.coords(ps.position)) != g.index(cell))
+      throw std::logic_error("all_in_one_cell: a particle is outside the cell");
+  return s;
+}
+
+TEST(Determinism, AllInOneCell) {
+  const LockstepResult r = run_lockstep(all_in_one_cell(), 6000, 500);
   EXPECT_TRUE(r.failure.empty()) << r.failure;
   EXPECT_EQ(r.particles, 13);
   if (world_size() == 4) EXPECT_GT(r.max_ghosts, 0) << "rank 1 should see the cell as ghosts";
   EXPECT_GE(r.max_pair_contacts, 4) << "the particles should rest on each other";
+}
+
+// 4b. The same with METIS asked to repartition at every check: thirteen particles in one cell
+// cannot be shared by 2-4 ranks, so METIS may leave parts empty or return nothing better. Fails
+// on a hang, a crash, a lost particle or any difference from the 1-rank run.
+TEST(Rebalance, AllInOneCell) {
+  Scene s = all_in_one_cell();
+  s.balance.method = BalanceMethod::Metis;
+  s.balance.threshold = 1.0;
+  s.balance.check_every = 250;
+  s.balance.min_interval = 250;
+  s.balance.cost_check = false;
+  const LockstepResult r = run_lockstep(s, 3000, 500);
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_EQ(r.particles, 13);
+}
+
+// 6. Rebalancing moves ownership only. An off-axis stream fills the cone, so on every rank
+// count above one the static slabs leave the work on one side; the balancer checks every 500
+// steps and repartitions with METIS (relabelled to overlap the old map) whenever the imbalance
+// passes 1.0. Fails if a map change loses, duplicates or misfiles a particle or its contact
+// history, if ranks install different maps, or if no rebalance happens at all (asserted: a
+// test that never rebalanced would prove nothing).
+Scene off_axis_fill(const char* name, BalanceMethod method) {
+  Scene s = hopper_scene(name, 1e-5);
+  s.feed.enabled = true;
+  s.feed.shape = InletShape::Circle;
+  s.feed.center = Vec3(0.018, 0.01, 0.062);
+  s.feed.diameter = 0.02;
+  s.feed.region_height = 0.02;
+  s.feed.mass_rate = 0.1;
+  s.feed.velocity = Vec3(0, 0, -1.5);
+  s.feed.interval = 0.002;
+  s.feed.target_count = 300;
+  s.feed.max_attempts = 50;
+  s.balance.method = method;
+  s.balance.threshold = 1.0;
+  s.balance.check_every = 500;
+  s.balance.min_interval = 1000;
+  s.balance.cost_check = false; // 300 particles: a rebalance would not pay for itself
+  return s;
+}
+
+TEST(Rebalance, MetisFill) {
+  const LockstepResult r =
+      run_lockstep(off_axis_fill("rebalance-metis", BalanceMethod::Metis), 12000, 1000);
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_EQ(r.particles, 300) << "the feed should reach its target count";
+  if (world_size() > 1) {
+    EXPECT_GE(r.rebalances, 1) << "the off-axis fill should have been rebalanced";
+    EXPECT_GT(r.rank_changes, 0) << "particles must migrate between ranks";
+  }
+}
+
+// 6b. The same with the space-filling-curve partitioner, onto a settled packed bed, so the
+// repartition moves long-lived contacts with their Mindlin and rolling history.
+TEST(Rebalance, SfcOntoBed) {
+  Scene s = off_axis_fill("rebalance-sfc", BalanceMethod::Sfc);
+  s.pack.enabled = true;
+  s.pack.count = 500;
+  s.pack.lo = Vec3(0.0, -0.03, 0.0);
+  s.pack.hi = Vec3(0.035, 0.03, 0.05);
+  s.pack.max_attempts = 1000;
+  s.feed.start_time = 0.03;
+  s.feed.target_count = 150;
+  const LockstepResult r = run_lockstep(s, 9000, 1000);
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_EQ(r.particles, 650);
+  if (world_size() > 1) EXPECT_GE(r.rebalances, 1) << "the one-sided bed should be rebalanced";
+}
+
+// 6c. A new map that gives ranks neighbours they did not have: the x slabs are replaced by
+// quadrants of the (x, y) plane mid-run, so on 3 and 4 ranks rank 0 now borders ranks it never
+// exchanged ghosts with. The halo must rebuild its neighbour list and message pattern from the
+// new map (indexing send buffers by the old list writes past their end). Fails on any
+// difference from the 1-rank run, a lost particle, or a hang (ctest timeout).
+TEST(Rebalance, NewNeighbourRanks) {
+  Scene s = hopper_scene("new-neighbour-ranks", 2e-5);
+  s.pack.enabled = true;
+  s.pack.count = 800;
+  s.pack.lo = Vec3(-0.045, -0.045, 0.0);
+  s.pack.hi = Vec3(0.045, 0.045, 0.05);
+  s.pack.max_attempts = 1000;
+  std::vector<int> before, after;
+  const LockstepResult r = run_lockstep(s, 4000, 1000, [&](Simulation& par, std::int64_t done) {
+    if (done != 1000) return;
+    const CellGrid& g = par.decomposition().grid();
+    const int n = par.comm().size();
+    before = par.decomposition().neighbor_ranks(par.comm().rank());
+    std::vector<int> owner(static_cast<std::size_t>(g.n_cells()));
+    for (CellIndex c = 0; c < g.n_cells(); ++c) {
+      const auto ijk = g.coords_of(c);
+      const int qx = 2 * ijk[0] >= g.dims()[0] ? 1 : 0, qy = 2 * ijk[1] >= g.dims()[1] ? 1 : 0;
+      owner[static_cast<std::size_t>(c)] = (qx + 2 * qy) % n; // quadrants, ranks reused if n < 4
+    }
+    par.set_cell_owners(owner);
+    after = par.decomposition().neighbor_ranks(par.comm().rank());
+  });
+  EXPECT_TRUE(r.failure.empty()) << r.failure;
+  EXPECT_EQ(r.particles, 800);
+  if (world_size() >= 3 && world_rank() == 0) {
+    bool gained = false;
+    for (int q : after)
+      gained = gained || std::find(before.begin(), before.end(), q) == before.end();
+    EXPECT_TRUE(gained) << "rank 0 should have gained a neighbour rank with the quadrant map";
+  }
+  if (world_size() > 1) EXPECT_GT(r.rank_changes, 0) << "the new map must move particles";
 }
 
 // 5. The loss error: one particle launched so fast it crosses seven cells in its first step

@@ -5,7 +5,7 @@ import math
 import sys
 
 PHASES = ["feed", "integrate", "rebuild?", "migrate", "ghost build", "lists", "halo refresh",
-          "pair forces", "wall forces", "gather", "output"]
+          "pair forces", "wall forces", "gather", "output", "balance"]
 
 
 def main():

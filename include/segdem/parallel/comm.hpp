@@ -29,6 +29,8 @@ public:
   template <class T>
   std::vector<T> all_gather_v(const std::vector<T>& local) const; // concatenated in rank order
   void broadcast_bytes(std::vector<char>& buf, int root) const;
+  // Element-wise sum over ranks onto rank 0 (other ranks' v is left unspecified).
+  void sum_to_root(std::vector<double>& v) const;
 
 private:
   MPI_Comm comm_;

@@ -55,7 +55,9 @@ void CellGrid::for_each_neighbor(const std::array<int, 3>& c, F&& f) const {
 class Decomposition {
 public:
   Decomposition() = default;
-  Decomposition(CellGrid grid, std::vector<int> owner, int n_ranks);
+  // `version` numbers the maps of a run: whoever caches something derived from a map (the
+  // halo's neighbour ranks) compares versions to know it must recompute.
+  Decomposition(CellGrid grid, std::vector<int> owner, int n_ranks, std::int64_t version = 0);
   // Equal-width slabs of whole cell layers along the horizontal axis (x or y) with more cells:
   // a hopper fills from the bottom, so vertical cuts share the bed between ranks from the start.
   static Decomposition horizontal_slabs(const CellGrid& grid, int n_ranks);
@@ -64,6 +66,7 @@ public:
   int n_ranks() const { return n_ranks_; }
   int owner(CellIndex c) const { return owner_[static_cast<std::size_t>(c)]; }
   const std::vector<int>& owners() const { return owner_; }
+  std::int64_t version() const { return version_; }
   // Ranks other than `rank` that own a cell touching one of rank's cells, ascending.
   std::vector<int> neighbor_ranks(int rank) const;
 
@@ -71,6 +74,7 @@ private:
   CellGrid grid_;
   std::vector<int> owner_;
   int n_ranks_ = 1;
+  std::int64_t version_ = 0;
 };
 
 } // namespace segdem

@@ -19,6 +19,8 @@ public:
   Halo(const Decomposition& decomposition, int rank, GhostFields fields);
 
   // Drops the old ghosts and receives the new ones (full particle data), building the plan.
+  // A new cell -> rank map (another version) recomputes the neighbour ranks first: a rank
+  // that was not a neighbour before may be one now, and the buffers are indexed by that list.
   void rebuild(const Comm& comm, const Decomposition& decomposition, Particles& p);
   // Refreshes the ghosts' moving fields through the current plan.
   void refresh(const Comm& comm, Particles& p);
@@ -36,6 +38,8 @@ public:
   const std::vector<int>& neighbor_ranks() const { return ranks_; }
 
 private:
+  int rank_ = 0;
+  std::int64_t map_version_ = 0;                      // of the map ranks_ was derived from
   std::vector<int> ranks_;                            // neighbouring ranks, ascending
   std::vector<std::vector<std::int32_t>> send_;       // per neighbour: owned slots to copy
   std::vector<std::vector<std::int32_t>> recv_slots_; // per neighbour: where its ghosts sit

@@ -1,0 +1,85 @@
+// Load rebalancing as the bed fills (design.md 2.2). Every check_every steps the work of each
+// rank is measured with a cost model and one collective; when the imbalance (max/mean) passes
+// the threshold, rank 0 repartitions the cells (METIS, or a space-filling curve), relabels the
+// parts to overlap the old map, and keeps the new map only if the predicted gain over the next
+// min_interval steps outweighs what a rebalance costs. The decision is taken on rank 0 and
+// broadcast, so every rank installs the same map. Ownership only: no result depends on the map.
+#pragma once
+
+#include "segdem/parallel/comm.hpp"
+#include "segdem/parallel/decomposition.hpp"
+#include "segdem/particles.hpp"
+#include "segdem/scene.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace segdem {
+
+// Work of one cell per step, in ns: a + b * particles + c * contacts (a contact counted at each
+// particle end, walls included). Calibrated from the phase profile of segdem-bench on the settled
+// 30k bed (decks/bench-bed-settled.toml, 1 rank, this 2-core VM): integrate, rebuild decision,
+// migrate and lists ~60 ns per particle-step; pair pass, wall pass and gather ~370 ns per
+// particle-step over 4.5 contact ends per particle, ~70 ns each (ns figures are what the cost
+// test compares with the seconds a rebalance takes).
+struct WorkModel {
+  double per_cell = 1.0;
+  double per_particle = 60.0;
+  double per_contact = 70.0;
+};
+
+const char* balance_method_name(BalanceMethod m);
+
+// One measurement: the modelled work of every rank (ns per step) and its max/mean.
+struct BalanceSample {
+  std::int64_t step = 0;
+  double imbalance = 1.0;
+  std::vector<double> rank_work;
+};
+
+// One repartition attempt (applied or not) for the log.
+struct RebalanceEvent {
+  std::int64_t step = 0;
+  bool applied = false;
+  std::string method;          // the partitioner that produced the map (or was tried)
+  double imbalance_before = 1; // measured
+  double imbalance_after = 1;  // predicted by the model for the new map
+  std::int64_t cells_moved = 0;
+  std::int64_t particles_to_move = 0; // owned particles in cells that change owner
+  std::int64_t particles_migrated = 0;
+  std::int64_t edge_cut = 0;
+  double seconds_graph = 0, seconds_partition = 0, seconds_migrate = 0;
+  std::string note; // why a map was kept, or what fell back
+};
+
+class Balancer {
+public:
+  Balancer() = default;
+  explicit Balancer(const BalanceSpec& spec, WorkModel model = {});
+
+  const BalanceSpec& spec() const { return spec_; }
+  const WorkModel& model() const { return model_; }
+  bool due(std::int64_t step) const { return step > 0 && step % spec_.check_every == 0; }
+
+  // Collective (one all-gather): every rank's modelled work from its owned particles.
+  BalanceSample measure(const Comm& comm, const Decomposition& dec, const Particles& p,
+                        std::int64_t step) const;
+  // Collective: after measure(), a better cell -> rank map, or nullopt. `event` is filled when a
+  // repartition was computed (event.step < 0 otherwise: nothing was tried).
+  std::optional<std::vector<int>> propose(const Comm& comm, const Decomposition& dec,
+                                          const Particles& p, const BalanceSample& sample,
+                                          RebalanceEvent& event);
+  // The measured seconds of the last applied rebalance (max over ranks): the cost the next
+  // decision weighs the predicted gain against.
+  void note_cost(double seconds) { last_cost_seconds_ = seconds; }
+
+private:
+  BalanceSpec spec_;
+  WorkModel model_;
+  std::int64_t last_attempt_step_ = -1;
+  double last_cost_seconds_ = -1; // < 0: none measured yet
+};
+
+} // namespace segdem
