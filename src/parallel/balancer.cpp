@@ -118,13 +118,16 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
         event.particles_to_move += static_cast<std::int64_t>(count[c]);
       }
     event.edge_cut = edge_cut(grid, owner);
-    // The gain: the slowest rank's work per step falls from max_before to max_after for at least
-    // min_interval steps. The cost: the last rebalance's measured seconds, or before the first one
-    // the partitioning just done plus a rebuild, which costs ~8 force passes of the mean rank.
+    // The gain: the slowest rank's work per step falls from max_before to max_after for as long
+    // as the current map has lasted (a map that served long will likely serve long again; right
+    // after a change only min_interval counts, so a marginal gain cannot make it thrash). The
+    // cost: the last rebalance's measured seconds, or before the first one the partitioning just
+    // done plus a rebuild, which costs ~8 force passes of the mean rank.
     const double max_before = *std::max_element(sample.rank_work.begin(), sample.rank_work.end());
     const double max_after = *std::max_element(loads.begin(), loads.end());
     const double mean = std::accumulate(loads.begin(), loads.end(), 0.0) / n;
-    const double gain = (max_before - max_after) * 1e-9 * static_cast<double>(spec_.min_interval);
+    const std::int64_t horizon = std::max(spec_.min_interval, sample.step - last_change_step_);
+    const double gain = (max_before - max_after) * 1e-9 * static_cast<double>(horizon);
     const double cost = last_cost_seconds_ >= 0
                             ? last_cost_seconds_
                             : event.seconds_graph + event.seconds_partition + 8 * mean * 1e-9;
@@ -132,7 +135,7 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
       event.note += "the new map is no better; keeping the current one";
     } else if (spec_.cost_check && gain <= cost) {
       event.note += "predicted gain " + std::to_string(gain) + " s over " +
-                    std::to_string(spec_.min_interval) + " steps does not outweigh the cost " +
+                    std::to_string(horizon) + " steps does not outweigh the cost " +
                     std::to_string(cost) + " s; keeping the current map";
     } else {
       applied = true;
@@ -142,6 +145,7 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
   comm.broadcast_bytes(decision, 0);
   event.applied = decision[0] != 0;
   if (!event.applied) return std::nullopt;
+  last_change_step_ = sample.step;
   owner.resize(static_cast<std::size_t>(grid.n_cells()));
   std::memcpy(owner.data(), decision.data() + 1, owner.size() * sizeof(int));
   return owner;

@@ -1,9 +1,10 @@
 // Load rebalancing as the bed fills (design.md 2.2). Every check_every steps the work of each
 // rank is measured with a cost model and one collective; when the imbalance (max/mean) passes
 // the threshold, rank 0 repartitions the cells (METIS, or a space-filling curve), relabels the
-// parts to overlap the old map, and keeps the new map only if the predicted gain over the next
-// min_interval steps outweighs what a rebalance costs. The decision is taken on rank 0 and
-// broadcast, so every rank installs the same map. Ownership only: no result depends on the map.
+// parts to overlap the old map, and keeps the new map only if the predicted gain (over as many
+// steps as the current map has lasted, at least min_interval) outweighs what a rebalance costs. The
+// decision is taken on rank 0 and broadcast, so every rank installs the same map. Ownership only:
+// no result depends on the map.
 #pragma once
 
 #include "segdem/parallel/comm.hpp"
@@ -79,7 +80,8 @@ private:
   BalanceSpec spec_;
   WorkModel model_;
   std::int64_t last_attempt_step_ = -1;
-  double last_cost_seconds_ = -1; // < 0: none measured yet
+  std::int64_t last_change_step_ = 0; // when the current map was installed (0: the start)
+  double last_cost_seconds_ = -1;     // < 0: none measured yet
 };
 
 } // namespace segdem
