@@ -66,14 +66,6 @@ std::optional<Problem> row_problem(const ParticleStateView& s, const ParticleSta
   return std::nullopt;
 }
 
-[[noreturn]] void fail(const ParticleStateView& s, const std::string& dataset, std::size_t row,
-                       const std::string& what, std::size_t more) {
-  std::string msg = "'" + s.file + "' " + s.group + "/" + dataset + " row " + std::to_string(row) +
-                    " (id " + std::to_string(s.id[row]) + "): " + what;
-  if (more > 0) msg += " (and " + std::to_string(more) + " more bad rows)";
-  throw ParticleStateError(msg);
-}
-
 } // namespace
 
 void validate_particle_state(const ParticleStateView& s, const ParticleStateLimits& lim) {
@@ -92,19 +84,8 @@ void validate_particle_state(const ParticleStateView& s, const ParticleStateLimi
   same_length(s.inertia.size(), true, "inertia");
   same_length(s.contacts.size(), true, "contacts");
 
-  std::optional<std::size_t> first;
-  Problem first_problem;
-  std::size_t bad = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (std::optional<Problem> p = row_problem(s, lim, k)) {
-      if (!first) {
-        first = k;
-        first_problem = *p;
-      }
-      ++bad;
-    }
-  }
-  if (first) fail(s, first_problem.dataset, *first, first_problem.what, bad - 1);
+  if (std::optional<StateProblem> p = first_row_problem(s, lim))
+    throw ParticleStateError(state_problem_message(s.file, s.group, *p));
 
   // Unique ids: the first row (in file order) whose id an earlier row already has.
   std::vector<std::size_t> order(n);
@@ -124,7 +105,37 @@ void validate_particle_state(const ParticleStateView& s, const ParticleStateLimi
     }
   }
   if (dup)
-    fail(s, "id", *dup, "duplicate id: row " + std::to_string(*original) + " has it too", dups - 1);
+    throw ParticleStateError(state_problem_message(
+        s.file, s.group, duplicate_id_problem(*dup, s.id[*dup], *original, dups)));
+}
+
+std::optional<StateProblem> first_row_problem(const ParticleStateView& s,
+                                              const ParticleStateLimits& lim,
+                                              std::size_t first_row) {
+  std::optional<StateProblem> first;
+  std::size_t bad = 0;
+  for (std::size_t k = 0; k < s.id.size(); ++k) {
+    if (std::optional<Problem> p = row_problem(s, lim, k)) {
+      if (!first) first = StateProblem{first_row + k, s.id[k], p->dataset, p->what, 0};
+      ++bad;
+    }
+  }
+  if (first) first->bad_rows = bad;
+  return first;
+}
+
+StateProblem duplicate_id_problem(std::size_t row, ParticleId id, std::size_t earlier_row,
+                                  std::size_t bad_rows) {
+  return {row, id, "id", "duplicate id: row " + std::to_string(earlier_row) + " has it too",
+          bad_rows};
+}
+
+std::string state_problem_message(const std::string& file, const std::string& group,
+                                  const StateProblem& p) {
+  std::string msg = "'" + file + "' " + group + "/" + p.dataset + " row " + std::to_string(p.row) +
+                    " (id " + std::to_string(p.id) + "): " + p.what;
+  if (p.bad_rows > 1) msg += " (and " + std::to_string(p.bad_rows - 1) + " more bad rows)";
+  return msg;
 }
 
 } // namespace segdem

@@ -1,5 +1,8 @@
 #include "segdem/parallel/comm.hpp"
 
+#include <climits>
+#include <stdexcept>
+
 namespace segdem {
 
 Comm::Comm(MPI_Comm comm) : comm_(comm) {
@@ -37,6 +40,12 @@ std::int64_t Comm::max(std::int64_t x) const {
   return r;
 }
 
+std::int64_t Comm::min(std::int64_t x) const {
+  std::int64_t r = x;
+  MPI_Allreduce(&x, &r, 1, MPI_INT64_T, MPI_MIN, comm_);
+  return r;
+}
+
 bool Comm::any(bool x) const {
   int v = x ? 1 : 0, r = 0;
   MPI_Allreduce(&v, &r, 1, MPI_INT, MPI_MAX, comm_);
@@ -58,6 +67,62 @@ void Comm::broadcast_bytes(std::vector<char>& buf, int root) const {
   MPI_Bcast(&n, 1, MPI_LONG_LONG, root, comm_);
   buf.resize(static_cast<std::size_t>(n));
   MPI_Bcast(buf.data(), static_cast<int>(n), MPI_BYTE, root, comm_);
+}
+
+Comm::Failure Comm::first_failure(int code, const std::string& message) const {
+  // One reduction finds the lowest failing rank and counts the failures; only a failure costs
+  // the broadcast of its code and message.
+  int in[2] = {code != 0 ? -rank_ : -size_, code != 0 ? 1 : 0}, out[2] = {0, 0};
+  MPI_Allreduce(&in[0], &out[0], 1, MPI_INT, MPI_MAX, comm_);
+  MPI_Allreduce(&in[1], &out[1], 1, MPI_INT, MPI_SUM, comm_);
+  Failure f;
+  if (out[1] == 0) return f;
+  f.rank = -out[0];
+  f.ranks_failed = out[1];
+  f.code = code;
+  MPI_Bcast(&f.code, 1, MPI_INT, f.rank, comm_);
+  std::vector<char> buf(message.begin(), message.end());
+  broadcast_bytes(buf, f.rank);
+  f.message.assign(buf.begin(), buf.end());
+  return f;
+}
+
+std::vector<std::int64_t> Comm::all_to_all_counts(const std::vector<std::int64_t>& send) const {
+  if (static_cast<int>(send.size()) != size_)
+    throw std::invalid_argument("all_to_all_counts: one count per rank expected");
+  std::vector<std::int64_t> recv(static_cast<std::size_t>(size_), 0);
+  MPI_Alltoall(send.data(), 1, MPI_INT64_T, recv.data(), 1, MPI_INT64_T, comm_);
+  return recv;
+}
+
+void Comm::all_to_all_records(const void* send, const std::vector<std::int64_t>& send_counts,
+                              void* recv, const std::vector<std::int64_t>& recv_counts,
+                              std::size_t record_bytes) const {
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<int> sc(n), rc(n), sd(n), rd(n);
+  std::int64_t s_off = 0, r_off = 0;
+  bool too_big = record_bytes > static_cast<std::size_t>(INT_MAX);
+  for (std::size_t r = 0; r < n; ++r) {
+    too_big = too_big || send_counts[r] > INT_MAX || recv_counts[r] > INT_MAX || s_off > INT_MAX ||
+              r_off > INT_MAX;
+    sc[r] = static_cast<int>(send_counts[r]);
+    rc[r] = static_cast<int>(recv_counts[r]);
+    sd[r] = static_cast<int>(s_off);
+    rd[r] = static_cast<int>(r_off);
+    s_off += send_counts[r];
+    r_off += recv_counts[r];
+  }
+  // Every rank must take the same branch: a rank that alone threw would leave the others in the
+  // exchange.
+  if (any(too_big))
+    throw std::length_error("all-to-all exchange of more than 2^31 - 1 records on one rank");
+  MPI_Datatype record;
+  MPI_Type_contiguous(static_cast<int>(record_bytes), MPI_BYTE, &record);
+  MPI_Type_commit(&record);
+  char none_out[1] = {0}, none_in[1] = {0}; // MPI wants valid buffers even for no records
+  MPI_Alltoallv(send ? send : none_out, sc.data(), sd.data(), record, recv ? recv : none_in,
+                rc.data(), rd.data(), record, comm_);
+  MPI_Type_free(&record);
 }
 
 } // namespace segdem

@@ -7,6 +7,8 @@
 
 #include "segdem/types.hpp"
 
+#include <cstddef>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -44,5 +46,27 @@ struct ParticleStateLimits {
 // (id 42): species index 7, expected 0 .. 1 (the deck has 2 species)"), plus how many rows
 // share that problem.
 void validate_particle_state(const ParticleStateView& state, const ParticleStateLimits& limits);
+
+// The pieces of validate_particle_state, for a check split over blocks of rows (a parallel
+// resume checks each rank's block and agrees on the first bad row of the file).
+struct StateProblem {
+  std::size_t row = 0; // in the file
+  ParticleId id = 0;
+  std::string dataset; // "species", "position", ...
+  std::string what;
+  std::size_t bad_rows = 1; // rows with a problem of this kind, this one included
+};
+// The first row with a problem other than a duplicate id (the per-row checks above), with the
+// number of such rows; rows are numbered from first_row (the block's first row in the file).
+std::optional<StateProblem> first_row_problem(const ParticleStateView& state,
+                                              const ParticleStateLimits& limits,
+                                              std::size_t first_row = 0);
+// The first row (in file order) whose id an earlier row has; what names that earlier row.
+StateProblem duplicate_id_problem(std::size_t row, ParticleId id, std::size_t earlier_row,
+                                  std::size_t bad_rows);
+// "'file' group/dataset row R (id I): what (and k more bad rows)", as validate_particle_state
+// throws it.
+std::string state_problem_message(const std::string& file, const std::string& group,
+                                  const StateProblem& problem);
 
 } // namespace segdem
