@@ -1,6 +1,7 @@
 #include "segdem/io/snapshot.hpp"
 
 #include "segdem/io/h5_file.hpp"
+#include "segdem/io/write_error.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/version.hpp"
 
@@ -162,7 +163,17 @@ void write_snapshot(const Comm& comm, const std::string& path, const Particles& 
                     const SnapshotMeta& meta, const SnapshotOptions& opt) {
   check_inputs(comm, path, p, meta);
   const std::string part = path + ".part";
-  write_file(comm, part, p, meta, opt); // every handle is closed when this returns
+  try {
+    write_file(comm, part, p, meta, opt); // every handle is closed when this returns
+  } catch (const h5::H5Error& e) {
+    if (!e.collective()) throw; // not agreed: never reached by the ranks as one (see h5_file.hpp)
+    if (comm.is_root()) {       // every rank has left the file; what was written of it goes
+      std::error_code ec;
+      std::filesystem::remove(part, ec);
+    }
+    throw WriteError("snapshot '" + path + "' was not written: " + e.what() +
+                     "; nothing was renamed, the files written before are kept");
+  }
   comm.barrier();
   std::string problem;
   if (comm.is_root()) {
@@ -171,8 +182,8 @@ void write_snapshot(const Comm& comm, const std::string& path, const Particles& 
     if (ec) problem = ec.message();
   }
   if (comm.any(!problem.empty()))
-    throw std::runtime_error("cannot rename '" + part + "' to '" + path +
-                             "': " + (problem.empty() ? "failed on rank 0" : problem));
+    throw WriteError("cannot rename '" + part + "' to '" + path +
+                     "': " + (problem.empty() ? "failed on rank 0" : problem));
 }
 
 // ---- reader --------------------------------------------------------------------------------

@@ -1,6 +1,18 @@
 // Small RAII layer over the HDF5 C API for io/ and tools/. Every call is checked; a failure
 // throws H5Error whose message names the file and the object ("'snap.h5' /particles/all/id:
 // cannot read dataset (HDF5: ...)"). HDF5's own error printing is switched off.
+//
+// On a file opened collectively (create_parallel, open_parallel_read) every call below that
+// touches it is also a collective decision: after the call each rank tells the others whether
+// it failed, and if any rank failed, every rank throws the same H5Error (the lowest failing
+// rank's message, "on rank k"). So a write that fails on one rank only (disk full, quota, an I/O
+// error) stops every rank at the same call, and none is left waiting in the next collective
+// (H5Dwrite, H5Fclose). Every rank must make the same sequence of calls on such a file.
+//
+// Test-only fault injection: SEGDEM_TEST_FAIL_WRITE=RANK:NAME[:NTH] makes the NTH (default 1)
+// write_rows on a dataset whose path ends in NAME fail on rank RANK of MPI_COMM_WORLD after the
+// real H5Dwrite (as an I/O error reported there would); NAME "@close" fails the NTH close_file
+// of a parallel file instead. For the write-failure tests; never set it in a real run.
 #pragma once
 
 #include "segdem/particle_fields.hpp"
@@ -17,7 +29,13 @@ namespace segdem::h5 {
 
 class H5Error : public std::runtime_error {
 public:
-  using std::runtime_error::runtime_error;
+  explicit H5Error(const std::string& what, bool collective = false)
+      : std::runtime_error(what), collective_(collective) {}
+  // Thrown on every rank alike: the agreed outcome of a call on a collectively opened file.
+  bool collective() const { return collective_; }
+
+private:
+  bool collective_ = false;
 };
 
 // Stops HDF5 from printing its error stack to stderr (idempotent, cheap).
@@ -56,9 +74,12 @@ void check(herr_t status, const std::string& where, const std::string& what);
 class Object {
 public:
   Object() = default;
-  Object(Handle h, std::string file, std::string path)
-      : h_(std::move(h)), file_(std::move(file)), path_(std::move(path)) {}
+  Object(Handle h, std::string file, std::string path, MPI_Comm comm = MPI_COMM_NULL)
+      : h_(std::move(h)), file_(std::move(file)), path_(std::move(path)), comm_(comm) {}
   hid_t id() const { return h_.get(); }
+  // The communicator of a collectively opened file (and its groups and datasets), else
+  // MPI_COMM_NULL.
+  MPI_Comm comm() const { return comm_; }
   bool valid() const { return h_.valid(); }
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; } // HDF5 path inside the file, "/" for root
@@ -70,13 +91,17 @@ private:
   Handle h_;
   std::string file_;
   std::string path_;
+  MPI_Comm comm_ = MPI_COMM_NULL;
 };
 
 // Files. create_parallel is collective over comm (MPI-IO driver, collective metadata).
 Object create_parallel(const std::string& path, MPI_Comm comm);
 Object create_serial(const std::string& path); // truncates an existing file
 Object open_read(const std::string& path);     // clear errors for missing / non-HDF5 / truncated
-void close_file(Object& file);                 // checked H5Fclose
+// Collective over comm: every rank opens the file read-only through MPI-IO (collective metadata
+// reads), with open_read's checks and messages.
+Object open_parallel_read(const std::string& path, MPI_Comm comm);
+void close_file(Object& file); // checked H5Fclose
 
 // Groups and links. `name` may contain '/' (intermediate groups are created).
 Object create_group(const Object& parent, const std::string& name);
@@ -119,8 +144,9 @@ std::pair<H5T_class_t, std::size_t> type_info(const Object& dataset);
 // join a collective write. dxpl: H5P_DEFAULT or a collective transfer list.
 void write_rows(const Object& dataset, hid_t mem_type, hsize_t offset, hsize_t count,
                 const void* data, hid_t dxpl = H5P_DEFAULT);
-// Reads rows [offset, offset + count) into `data`.
-void read_rows(const Object& dataset, hid_t mem_type, hsize_t offset, hsize_t count, void* data);
+// Reads rows [offset, offset + count) into `data`; dxpl as for write_rows.
+void read_rows(const Object& dataset, hid_t mem_type, hsize_t offset, hsize_t count, void* data,
+               hid_t dxpl = H5P_DEFAULT);
 // Reads a whole dataset of T, checking that it has `expected_dims` (if not empty).
 template <class T>
 std::vector<T> read_all(const Object& dataset, const std::vector<hsize_t>& expected_dims = {});
@@ -142,6 +168,7 @@ std::vector<std::string> read_attr_strings(const Object& obj, const std::string&
 double read_attr_double(const Object& obj, const std::string& name);
 std::int64_t read_attr_int(const Object& obj, const std::string& name);
 std::vector<double> read_attr_doubles(const Object& obj, const std::string& name);
+std::vector<std::int64_t> read_attr_ints(const Object& obj, const std::string& name);
 
 // A fixed-length string stored as a scalar dataset (e.g. /parameters/deck).
 std::string read_string_dataset(const Object& dataset);

@@ -38,8 +38,9 @@ struct SnapshotOptions {
 
 // Collective over comm. Writes path + ".part", closes it, waits for every rank, then rank 0
 // renames it to path, so `path` only ever names a complete file. Ranks with no particles take
-// part. Particles appear in rank order (rank 0's first); readers sort by id. Throws
-// std::runtime_error on every rank if the file cannot be written.
+// part. Particles appear in rank order (rank 0's first); readers sort by id. If the file cannot
+// be written on any rank (disk full, an I/O error on one rank), every rank throws the same
+// WriteError (io/write_error.hpp) naming the file; the .part file is removed, nothing renamed.
 void write_snapshot(const Comm& comm, const std::string& path, const Particles& p,
                     const SnapshotMeta& meta, const SnapshotOptions& opt = {});
 
