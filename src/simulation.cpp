@@ -447,6 +447,12 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
   primed_ = step > 0; // a later checkpoint carries the forces of its state
 }
 
+void Simulation::set_cell_owners(std::vector<int> owner) {
+  dec_ = Decomposition(dec_.grid(), std::move(owner), comm_.size());
+  halo_ = Halo(dec_, comm_.rank(), ghost_fields(law_));
+  rebuild_pending_ = true;
+}
+
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t b = p_.bytes();

@@ -73,10 +73,14 @@ public:
 
   // Contact history of the owned particles' touching contacts (for checkpoints).
   std::vector<HistoryRecord> history() const;
-  // Replaces the state by a checkpointed one (every rank passes the whole global state and
-  // keeps what its cells own). The next step rebuilds the lists from the records.
+  // Replaces the state by a checkpointed one (every rank keeps what its cells own of `all`: the
+  // whole global state, or only its own particles as a parallel resume reads them). The next step
+  // rebuilds the lists from the records.
   void restore(std::int64_t step, ParticleId next_id, std::int64_t expected, const FeedState& feed,
                const Particles& all, const std::vector<HistoryRecord>& records);
+  // Replaces the cell -> rank map (every rank passes the same one); the next step migrates the
+  // particles to it and rebuilds the halo.
+  void set_cell_owners(std::vector<int> owner);
 
 private:
   void insert(const std::vector<NewParticle>& fresh);
