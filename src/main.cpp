@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   run->add_option("--set", run_opt.overrides,
                   "override a deck key: section.key=value (repeatable)");
   run->add_flag("--overwrite", run_opt.overwrite, "write into an existing output directory");
+  run->add_flag("--report-memory", run_opt.report_memory,
+                "print every rank's peak resident set (VmHWM) after loading a checkpoint and at "
+                "the end (without it: the largest and smallest at the end)");
   run->add_option("--pair-kernel", run_opt.pair_kernel,
                   "pair pass: auto (SIMD where the CPU allows it), simd or scalar; all give "
                   "bitwise the same results")

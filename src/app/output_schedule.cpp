@@ -1,6 +1,7 @@
 #include "segdem/app/output_schedule.hpp"
 
 #include "segdem/io/deck_diff.hpp"
+#include "segdem/io/write_error.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -99,8 +100,21 @@ void OutputSchedule::snapshot(const Simulation& sim) {
     write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim), opt);
   }
   frames_.push_back(XdmfFrame{name, sim.time(), sim.particles_expected()});
-  if (sim.comm().is_root())
-    write_xdmf_series((fs::path(dir_) / "particles.xdmf").string(), frames_);
+  // Rank 0 writes the index; every rank learns whether it could, and stops with it if not.
+  const std::string xdmf = (fs::path(dir_) / "particles.xdmf").string();
+  std::string problem;
+  if (sim.comm().is_root()) {
+    try {
+      write_xdmf_series(xdmf, frames_);
+    } catch (const std::exception& e) {
+      problem = e.what();
+      if (problem.empty()) problem = "unknown error";
+    }
+  }
+  const Comm::Failure f = sim.comm().first_failure(problem.empty() ? 0 : 1, problem);
+  if (f.code != 0)
+    throw WriteError("the XDMF index '" + xdmf + "' was not written: " + f.message +
+                     "; the earlier index and every snapshot are kept");
 }
 
 double OutputSchedule::checkpoint(const Simulation& sim) {
@@ -117,7 +131,9 @@ double OutputSchedule::checkpoint(const Simulation& sim) {
   h.deck_sha256 = physics_fingerprint(h.deck_text);
   h.feed = sim.feed().state();
   const std::string path = checkpoint_path(dir_, next_slot_);
-  write_checkpoint(sim.comm(), path, sim.particles(), sim.history(), h);
+  // The current cell -> rank map goes with it, so a resume on as many ranks continues on it.
+  write_checkpoint(sim.comm(), path, sim.particles(), sim.history(), h,
+                   cell_map(sim.decomposition()));
   last_checkpoint_ = path;
   next_slot_ = 1 - next_slot_;
   last_wall_checkpoint_ = std::chrono::steady_clock::now();

@@ -7,9 +7,11 @@
 #include "segdem/io/deck_diff.hpp"
 #include "segdem/io/particle_state.hpp"
 #include "segdem/io/progress.hpp"
+#include "segdem/io/write_error.hpp"
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/simulation.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -66,9 +68,52 @@ void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overw
   agree(comm, problem);
 }
 
+// A resume's state: the checkpoint it continues from and this rank's own part of it.
+struct Resume {
+  std::string path;
+  CheckpointHeader header;
+  OwnedCheckpoint owned;
+  std::string decomposition; // which cell -> rank map the run continues on, for the log
+  std::string map_warning;   // a stored map that could not be used, why
+};
+
+// Continue on the checkpoint's cell -> rank map when it is for this rank count and this grid
+// (a rebalanced run resumes on its rebalanced map), else on the default one. Results do not
+// depend on the map.
+void choose_map(const CheckpointReader& reader, Simulation& sim,
+                const std::vector<int>& default_owner, Resume& r) {
+  const CellMap& m = reader.stored_map();
+  const auto grid = [](const std::array<int, 3>& d) {
+    return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
+  };
+  const std::array<int, 3> dims = sim.decomposition().grid().dims();
+  const int ranks = sim.comm().size();
+  bool use = false;
+  if (!reader.map_problem().empty()) {
+    r.decomposition = "the default map (the checkpoint's map cannot be used)";
+    r.map_warning = "the cell->rank map of " + reader.path() + " cannot be used (" +
+                    reader.map_problem() + "); the run continues on the default map";
+  } else if (m.empty()) {
+    r.decomposition = "the default map (the checkpoint holds no cell->rank map)";
+  } else if (m.n_ranks != ranks) {
+    r.decomposition = "the default map (the checkpoint's map is for " + std::to_string(m.n_ranks) +
+                      " ranks, this run has " + std::to_string(ranks) + ")";
+  } else if (m.dims != dims) {
+    r.decomposition = "the default map (the checkpoint's map is for a grid of " + grid(m.dims) +
+                      " cells, this run's is " + grid(dims) + ")";
+  } else {
+    use = true;
+    r.decomposition = "the checkpoint's cell->rank map (" + std::to_string(m.n_ranks) + " ranks, " +
+                      grid(m.dims) + " cells)";
+  }
+  std::vector<int> owner = use ? std::vector<int>(m.owner.begin(), m.owner.end()) : default_owner;
+  if (owner != sim.decomposition().owners()) sim.set_cell_owners(std::move(owner));
+}
+
 // The newest checkpoint of dir that reads completely (falls back to the other slot). Rank 0
-// chooses the file; every rank reads it and they agree that all reads succeeded.
-CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir, std::string& path) {
+// chooses the file; every rank reads its own part of it in parallel (CheckpointReader), and
+// every failure is agreed, so the ranks go on or stop together.
+Resume load_resume(const Comm& comm, const std::string& dir, Simulation& sim) {
   std::string notes, problem;
   if (comm.is_root() && !fs::is_directory(dir))
     problem = "--resume " + dir + ": no such run directory";
@@ -87,35 +132,34 @@ CheckpointData load_newest_checkpoint(const Comm& comm, const std::string& dir, 
   for (const std::string& c : candidates) joined += c + "\n";
   std::vector<char> buf(joined.begin(), joined.end());
   comm.broadcast_bytes(buf, 0);
+  const Scene& scene = sim.scene();
+  const std::vector<int> default_owner = sim.decomposition().owners();
   std::istringstream in(std::string(buf.begin(), buf.end()));
   for (std::string candidate; std::getline(in, candidate);) {
-    CheckpointData data;
-    std::string failure;
     try {
-      data = read_checkpoint(candidate);
-    } catch (const std::exception& e) {
-      failure = e.what();
+      CheckpointReader reader(comm, candidate);
+      Resume r;
+      choose_map(reader, sim, default_owner, r);
+      r.owned = reader.read_owned(sim.decomposition(), static_cast<int>(scene.species.size()),
+                                  scene.domain_lo, scene.domain_hi);
+      r.path = candidate;
+      r.header = reader.header();
+      return r;
+    } catch (const CheckpointReadError& e) { // agreed: every rank tries the next one
+      notes += "cannot read " + candidate + ": " + e.what() + "\n";
     }
-    if (!comm.any(!failure.empty())) {
-      path = candidate;
-      return data;
-    }
-    notes +=
-        "cannot read " + candidate + (failure.empty() ? " on another rank" : ": " + failure) + "\n";
   }
   throw UsageError("--resume " + dir + ": no valid checkpoint (checkpoint_a.h5 / checkpoint_b.h5)" +
                    (notes.empty() ? std::string() : ":\n" + notes));
 }
 
 // Returns the physics changes the user allowed with --allow-deck-change (empty: none).
-std::vector<std::string> check_resumable(const CheckpointData& c, const Scene& scene,
+std::vector<std::string> check_resumable(const CheckpointHeader& h, const Scene& scene,
                                          const RunOptions& opt) {
   std::vector<std::string> allowed = kNonPhysicsKeys;
   allowed.insert(allowed.end(), opt.allow_deck_change.begin(), opt.allow_deck_change.end());
-  const std::vector<std::string> diff =
-      deck_differences(c.header.deck_text, scene.resolved_toml, allowed);
-  if (diff.empty())
-    return deck_differences(c.header.deck_text, scene.resolved_toml, kNonPhysicsKeys);
+  const std::vector<std::string> diff = deck_differences(h.deck_text, scene.resolved_toml, allowed);
+  if (diff.empty()) return deck_differences(h.deck_text, scene.resolved_toml, kNonPhysicsKeys);
   std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
                     " differs from the one the checkpoint was written with:\n";
   for (const std::string& d : diff) msg += "  " + d + "\n";
@@ -285,26 +329,57 @@ void print_feed_report(const Simulation& sim, std::ostream& out) {
   out << "\n";
 }
 
+// This process's peak resident set (VmHWM of /proc/self/status) in bytes; -1 where unknown.
+std::int64_t peak_resident_bytes() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024; // "VmHWM: N kB"
+  return -1;
+}
+
+std::string mib(std::int64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  return buf;
+}
+
+// Collective: the peak resident set of every rank so far, printed by rank 0 (every rank with
+// --report-memory, else the largest and the smallest).
+void report_memory(const Comm& comm, const char* when, std::ostream& log, bool every = true) {
+  const std::vector<std::int64_t> peak = comm.all_gather(peak_resident_bytes());
+  if (!comm.is_root() || peak.empty() || peak[0] < 0) return;
+  log << "memory " << when << ": peak resident set (VmHWM)";
+  if (every) {
+    for (std::size_t r = 0; r < peak.size(); ++r)
+      log << (r ? ", " : " ") << "rank " << r << " " << mib(peak[r]);
+  } else {
+    const auto hi = std::max_element(peak.begin(), peak.end());
+    const auto lo = std::min_element(peak.begin(), peak.end());
+    log << " max " << mib(*hi) << " (rank " << hi - peak.begin() << "), min " << mib(*lo)
+        << " (rank " << lo - peak.begin() << ")";
+  }
+  log << "\n";
+}
+
 int run(const RunOptions& opt, const Comm& comm) {
   const Scene scene = read_deck(opt.deck, opt.overrides);
   const bool resuming = !opt.resume_dir.empty();
   const std::string dir = resuming ? opt.resume_dir : opt.out_dir;
   const double walltime = opt.walltime.empty() ? 0.0 : parse_walltime(opt.walltime);
-  std::optional<CheckpointData> restart;
+  std::optional<Resume> restart;
   std::string restart_path;
   std::vector<std::string> deck_change;
   std::vector<std::string> earlier_overrides;
-  if (resuming) {
-    restart = load_newest_checkpoint(comm, dir, restart_path);
-    deck_change = check_resumable(*restart, scene, opt);
-    earlier_overrides = recorded_overrides(restart->header.deck_text);
-    validate_checkpoint(*restart, restart_path, static_cast<int>(scene.species.size()),
-                        scene.domain_lo, scene.domain_hi);
-  } else {
-    prepare_new_output_dir(comm, dir, opt.overwrite);
-  }
+  std::string decomposition_note, map_warning;
+  if (!resuming) prepare_new_output_dir(comm, dir, opt.overwrite);
   std::ostream& log = std::cout;
   Simulation sim(scene, comm);
+  if (resuming) { // each rank reads the particles its cells own (under the map the run resumes on)
+    restart = load_resume(comm, dir, sim);
+    restart_path = restart->path;
+    deck_change = check_resumable(restart->header, scene, opt);
+    earlier_overrides = recorded_overrides(restart->header.deck_text);
+  }
   try {
     select_pair_kernel(sim, opt.pair_kernel, comm.is_root());
   } catch (const std::invalid_argument& e) {
@@ -328,7 +403,8 @@ int run(const RunOptions& opt, const Comm& comm) {
       if (comm.is_root()) log_complete(std::cout, dir, at.str(), scene, opt);
       return 0;
     }
-    sim.restore(h.step, h.next_id, h.expected, h.feed, restart->particles, restart->records);
+    sim.restore(h.step, h.next_id, h.expected, h.feed, restart->owned.particles,
+                restart->owned.records);
     output.resume_from(h, restart_path, comm);
     if (!deck_change.empty() && comm.is_root()) {
       try { // rank 0 alone: a failure here must not leave the other ranks waiting
@@ -340,7 +416,10 @@ int run(const RunOptions& opt, const Comm& comm) {
                   << "): segdem-merge will refuse to merge across it\n";
       }
     }
-    restart.reset(); // free the global copy
+    decomposition_note = restart->decomposition;
+    map_warning = restart->map_warning;
+    restart.reset(); // free the copy read from the file
+    if (opt.report_memory) report_memory(comm, "after loading the checkpoint", log);
   }
   if (comm.is_root()) {
     for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
@@ -349,7 +428,11 @@ int run(const RunOptions& opt, const Comm& comm) {
                 << scene.pack.count << " particles: the pack box is full at this density "
                 << "(enlarge pack.lo/pack.hi or raise pack.max_attempts)\n";
     print_header(sim, log);
-    if (resuming) log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
+    if (resuming) {
+      log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
+      log << "decomposition: " << decomposition_note << "\n";
+      if (!map_warning.empty()) std::cerr << "warning: " << map_warning << "\n";
+    }
     for (const std::string& d : deck_change)
       log << "deck change allowed (--allow-deck-change), recorded in "
           << (fs::path(dir) / kDeckChangesFile).string() << ": " << d << "\n";
@@ -417,6 +500,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   }
   const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
   print_timing_table(sim, comm, wall, log);
+  report_memory(comm, "at the end", log, opt.report_memory);
   if (comm.is_root()) {
     print_feed_report(sim, log);
     log << "performance: " << progress.ns_per_particle_step()
@@ -454,6 +538,9 @@ int run_command(const RunOptions& opt) {
   } catch (const std::invalid_argument& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const WriteError& e) { // agreed: every rank is here, none waits in a collective
+    if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 4;
   } catch (const NonFiniteStateError& e) {
     if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
     return 3;

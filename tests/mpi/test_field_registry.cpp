@@ -4,7 +4,10 @@
 //   - migration (particles start on rank id % n_ranks, most of them in cells owned elsewhere),
 //     with their contact-history records still aligned;
 //   - the halo build (a ghost holds the owner's ghosted fields, blank ones elsewhere);
-//   - a checkpoint written collectively and read back (what --resume reads);
+//   - a checkpoint written collectively and read back, serially (read_checkpoint) and in parallel
+//     as --resume reads it (CheckpointReader: each rank gets the particles of its cells under a map
+//     unlike the writer's, with their records; a damaged row is reported by every rank exactly as
+//     the serial check reports it);
 //   - snapshots (read back column by column) and segdem-merge's trajectory file.
 // Plus the registry itself: it covers every std::vector member of Particles, once each, and the
 // storage operations (resize, permute, move_slot) move every field.
@@ -14,6 +17,7 @@
 #include "merge.hpp"
 #include "segdem/io/checkpoint.hpp"
 #include "segdem/io/h5_file.hpp"
+#include "segdem/io/particle_state.hpp"
 #include "segdem/io/snapshot.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/parallel/decomposition.hpp"
@@ -22,9 +26,12 @@
 #include "segdem/particle_fields.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <gtest/gtest.h>
+#include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -142,6 +149,47 @@ struct MigratedCloud {
   }
   std::size_t moved = 0;
 };
+
+CheckpointHeader registry_header(const Comm& comm, std::int64_t expected = kN) {
+  CheckpointHeader h;
+  h.step = 7;
+  h.dt = 1e-5;
+  h.time = 7e-5;
+  h.next_id = kN;
+  h.expected = expected;
+  h.n_ranks = comm.size();
+  h.deck_text = "# registry test";
+  h.deck_sha256 = "0";
+  h.feed.fed_volume = {0.0, 0.0};
+  return h;
+}
+
+// Species values of the distinctive particles are large: no species limit in these tests.
+constexpr int kAnySpecies = 1 << 30;
+
+// Differences between the records a rank got and those of its particles (id % 3 of them,
+// history(id, 0), history(id, 1), ... in this order), and records of particles not here.
+std::string compare_records(const Particles& p, const std::vector<HistoryRecord>& got) {
+  std::map<ParticleId, std::vector<HistoryRecord>> by_owner;
+  for (const HistoryRecord& r : got) by_owner[r.owner].push_back(r);
+  std::ostringstream bad;
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    const ParticleId id = p.id[i];
+    const auto it = by_owner.find(id);
+    const std::size_t n = it == by_owner.end() ? 0 : it->second.size();
+    if (n != std::size_t(id % 3)) bad << "particle " << id << " has " << n << " records; ";
+    for (std::size_t h = 0; h < n && h < std::size_t(id % 3); ++h) {
+      const HistoryRecord want = history(id, int(h)), &r = it->second[h];
+      if (r.partner != want.partner || r.element != want.element ||
+          std::memcmp(r.value, want.value, sizeof want.value) != 0)
+        bad << "particle " << id << " record " << h << " differs; ";
+    }
+    if (it != by_owner.end()) by_owner.erase(it);
+  }
+  for (const auto& [id, recs] : by_owner)
+    bad << recs.size() << " records of particle " << id << ", which is not here; ";
+  return bad.str();
+}
 
 fs::path test_dir(const Comm& comm) {
   const fs::path dir = fs::current_path() / ("field_registry_np" + std::to_string(comm.size()));
@@ -268,6 +316,126 @@ TEST(FieldRegistry, CheckpointRoundTripKeepsEveryCheckpointedField) {
   EXPECT_EQ(bad, "");
   EXPECT_EQ(ids.size(), std::size_t(kN));
   EXPECT_EQ(c.records.size(), std::size_t(kN / 3 * 3)); // 0 + 1 + 2 per three ids
+}
+
+TEST(FieldRegistry, ParallelCheckpointReadGivesEachRankItsOwnParticles) {
+  MigratedCloud s;
+  const Comm& comm = s.comm;
+  const fs::path dir = test_dir(comm);
+  const std::string path = (dir / "checkpoint_a.h5").string();
+  write_checkpoint(comm, path, s.p, s.records.records, registry_header(comm), cell_map(s.dec));
+  // Read under a map unlike the writer's slabs: cells dealt out to the ranks in turn.
+  std::vector<int> owner(static_cast<std::size_t>(s.grid.n_cells()));
+  for (std::size_t c = 0; c < owner.size(); ++c) owner[c] = int((c * 7 + 3) % comm.size());
+  const Decomposition dealt(s.grid, owner, comm.size());
+  CheckpointReader reader(comm, path);
+  EXPECT_EQ(reader.header().step, 7);
+  EXPECT_EQ(reader.map_problem(), "");
+  const CellMap& m = reader.stored_map();
+  EXPECT_EQ(m.n_ranks, comm.size());
+  EXPECT_EQ(m.dims, s.grid.dims());
+  EXPECT_TRUE(
+      std::equal(m.owner.begin(), m.owner.end(), s.dec.owners().begin(), s.dec.owners().end()));
+  const OwnedCheckpoint got = reader.read_owned(dealt, kAnySpecies, Vec3::Zero(), Vec3::Ones());
+  const Particles& p = got.particles;
+  ASSERT_EQ(p.n_owned, p.size());
+  std::string bad;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    bad += compare(p, i, kCheckpointed, 0, false);
+    if (std::memcmp(p.x_rebuild[i].data(), p.x[i].data(), 24) != 0)
+      bad += "x_rebuild is not the position; ";
+    if (dealt.owner(s.grid.index(s.grid.coords(p.x[i]))) != comm.rank())
+      bad += "particle " + std::to_string(p.id[i]) + " is not in a cell of this rank; ";
+  }
+  bad += compare_records(p, got.records);
+  EXPECT_EQ(bad, "");
+  EXPECT_EQ(comm.sum(std::int64_t(p.size())), kN);
+  EXPECT_EQ(comm.sum(std::int64_t(got.records.size())), kN / 3 * 3);
+  if (comm.size() > 1) EXPECT_GT(comm.min(std::int64_t(p.size())), 0); // every rank got some
+}
+
+TEST(FieldRegistry, ParallelCheckpointReadWithFewerRowsThanRanks) {
+  const Comm comm;
+  const fs::path dir = test_dir(comm);
+  const std::string path = (dir / "checkpoint_a.h5").string();
+  const CellGrid grid(Vec3::Zero(), Vec3::Ones(), 0.1);
+  const Decomposition dec = Decomposition::horizontal_slabs(grid, comm.size());
+  Particles p;
+  std::vector<HistoryRecord> records;
+  if (comm.is_root()) { // two particles, both written by rank 0
+    for (ParticleId id : {ParticleId(2), ParticleId(kN - 1)}) {
+      p.resize(p.size() + 1);
+      set_distinct(p, p.size() - 1, id, 0);
+      for (int h = 0; h < int(id % 3); ++h) records.push_back(history(id, h));
+    }
+  }
+  p.n_owned = p.size();
+  write_checkpoint(comm, path, p, records, registry_header(comm, 2));
+  CheckpointReader reader(comm, path);
+  EXPECT_TRUE(reader.stored_map().empty()); // none written, none read
+  EXPECT_EQ(reader.map_problem(), "");
+  const OwnedCheckpoint got = reader.read_owned(dec, kAnySpecies, Vec3::Zero(), Vec3::Ones());
+  std::string bad;
+  for (std::size_t i = 0; i < got.particles.size(); ++i) {
+    bad += compare(got.particles, i, kCheckpointed, 0, false);
+    if (dec.owner(grid.index(grid.coords(got.particles.x[i]))) != comm.rank())
+      bad += "particle " + std::to_string(got.particles.id[i]) + " is not in a cell of this rank; ";
+  }
+  bad += compare_records(got.particles, got.records);
+  EXPECT_EQ(bad, "");
+  EXPECT_EQ(comm.sum(std::int64_t(got.particles.size())), 2);
+  EXPECT_EQ(comm.sum(std::int64_t(got.records.size())), 2 % 3 + (kN - 1) % 3);
+}
+
+// A damaged particle anywhere in the file (here the one with the largest id, in the block of
+// whichever rank reads its row) is refused by every rank with the serial check's message.
+TEST(FieldRegistry, ParallelCheckpointReadReportsTheFirstBadRowLikeTheSerialCheck) {
+  for (const std::string kind : {"duplicate", "species", "nan", "next_id", "outside"}) {
+    SCOPED_TRACE(kind);
+    MigratedCloud s;
+    const Comm& comm = s.comm;
+    for (std::size_t i = 0; i < s.p.n_owned; ++i) {
+      if (s.p.id[i] != kN - 1) continue;
+      if (kind == "duplicate") s.p.id[i] = 5;
+      if (kind == "species") s.p.species[i] = -1;
+      if (kind == "nan") s.p.x[i].y() = std::numeric_limits<double>::quiet_NaN();
+      if (kind == "next_id") s.p.id[i] = kN + 7;
+      if (kind == "outside") s.p.x[i].z() = 1.5;
+    }
+    if (kind == "duplicate") // and a second duplicate, so the count is checked too
+      for (std::size_t i = 0; i < s.p.n_owned; ++i)
+        if (s.p.id[i] == kN - 2) s.p.id[i] = 0;
+    const fs::path dir = test_dir(comm);
+    const std::string path = (dir / "checkpoint_a.h5").string();
+    write_checkpoint(comm, path, s.p, s.records.records, registry_header(comm));
+    std::string serial, parallel;
+    try {
+      validate_checkpoint(read_checkpoint(path), path, kAnySpecies, Vec3::Zero(), Vec3::Ones());
+    } catch (const ParticleStateError& e) {
+      serial = e.what();
+    }
+    try {
+      CheckpointReader reader(comm, path);
+      reader.read_owned(s.dec, kAnySpecies, Vec3::Zero(), Vec3::Ones());
+    } catch (const ParticleStateError& e) {
+      parallel = e.what();
+    }
+    EXPECT_NE(serial, "");
+    EXPECT_EQ(parallel, serial);
+  }
+}
+
+TEST(FieldRegistry, ParallelCheckpointReadRefusesAMissingFileOnEveryRank) {
+  const Comm comm;
+  const fs::path dir = test_dir(comm);
+  const std::string path = (dir / "nothing.h5").string();
+  std::string msg;
+  try {
+    CheckpointReader reader(comm, path);
+  } catch (const CheckpointReadError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg, "'" + path + "': no such file");
 }
 
 TEST(FieldRegistry, SnapshotAndMergeKeepEverySnapshottedField) {

@@ -15,6 +15,7 @@ struct RunOptions {
   std::string walltime;                       // budget; checkpoint and exit 0 before it ends
   bool overwrite = false;
   std::string pair_kernel = "auto"; // auto | simd | scalar (bitwise the same results)
+  bool report_memory = false;       // print every rank's peak resident set (after a resume too)
 };
 
 int check_command(const std::string& deck, const std::vector<std::string>& overrides);
