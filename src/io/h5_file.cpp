@@ -238,8 +238,10 @@ Object open_read(const std::string& path) {
 void close_file(Object& file) {
   const MPI_Comm comm = file.comm();
   agreed(comm, [&] {
+    unsigned intent = 0; // the injected close failure is for files being written
+    const bool writing = H5Fget_intent(file.id(), &intent) >= 0 && (intent & H5F_ACC_RDWR) != 0;
     check(file.handle().close(), file.where(), "cannot close file (data may not be on disk)");
-    if (comm != MPI_COMM_NULL && inject_failure("@close"))
+    if (comm != MPI_COMM_NULL && writing && inject_failure("@close"))
       throw H5Error(file.where() + ": cannot close file (data may not be on disk)" +
                     injected_note());
   });

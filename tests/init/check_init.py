@@ -9,7 +9,9 @@
   check_init.py at-rest FILE MAX_SPEED        every particle slower than MAX_SPEED
   check_init.py nofeed DECK OUT               writes DECK without its [feed] section to OUT
   check_init.py position FILE ROW             prints 'x, y, z' of row ROW
-  check_init.py corrupt FILE KIND             damages a checkpoint: species | duplicate | nan
+  check_init.py corrupt FILE KIND             damages a checkpoint: species | duplicate | nan |
+                                              duplicate_far | species_last | next_id (the last
+                                              three in the last row); prints last_row=R next_id=N
 """
 import sys
 
@@ -107,8 +109,17 @@ def corrupt(path, kind):
             p = g["position"][2]
             p[0] = np.nan
             g["position"][2] = p
+        # The last row: read by the last rank of a parallel resume, far from row 0.
+        elif kind == "duplicate_far":
+            g["id"][-1] = g["id"][0]
+        elif kind == "species_last":
+            g["species"][-1] = 7
+        elif kind == "next_id":
+            g["id"][-1] = f.attrs["next_id"]
         else:
             return fail("unknown kind " + kind)
+        # What the refusal must name: the last row and the header's next_id.
+        print(f"last_row={g['id'].shape[0] - 1} next_id={int(f.attrs['next_id'])}")
     return 0
 
 

@@ -122,22 +122,34 @@ reject)
   set -e
   ;;
 corrupt)
+  # A parallel resume checks each rank's block of rows: the refusal must name the same first bad
+  # row of the file whichever rank read it (the last row is the last rank's), on 2 and 3 ranks.
   rm -f src/checkpoint_b.h5
-  for kind in species duplicate nan; do
-    rm -rf "c_$kind"
-    cp -r src "c_$kind"
-    rm -f "c_$kind/final.h5"
-    check corrupt "c_$kind/checkpoint_a.h5" "$kind"
-    set +e
-    run 2 "$deck" --resume "c_$kind" --set time.duration=0.11 >"c_$kind.log" 2>&1
-    code=$?
-    set -e
-    case $kind in
-    species) expect_refusal $code "c_$kind.log" "c_$kind/checkpoint_a.h5" "/particles/species row 3" "species index 7" ;;
-    duplicate) expect_refusal $code "c_$kind.log" "c_$kind/checkpoint_a.h5" "/particles/id row 5" "duplicate id: row 4" ;;
-    nan) expect_refusal $code "c_$kind.log" "c_$kind/checkpoint_a.h5" "/particles/position row 2" "not finite" ;;
-    esac
-    grep -q "bug in migration" "c_$kind.log" && fail "blamed on migration: $(cat "c_$kind.log")"
+  for np in 2 3; do
+    for kind in species duplicate nan duplicate_far species_last next_id; do
+      c="c${np}_$kind"
+      rm -rf "$c"
+      cp -r src "$c"
+      rm -f "$c/final.h5"
+      info=$(check corrupt "$c/checkpoint_a.h5" "$kind")
+      last=$(sed -n 's/.*last_row=\([0-9]*\).*/\1/p' <<<"$info")
+      next=$(sed -n 's/.*next_id=\([0-9]*\).*/\1/p' <<<"$info")
+      set +e
+      timeout 120 "$mpiexec" -n "$np" --oversubscribe "$segdem" run "$deck" --resume "$c" \
+        --set time.duration=0.11 >"$c.log" 2>&1
+      code=$?
+      set -e
+      case $kind in
+      species) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/species row 3" "species index 7" ;;
+      duplicate) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/id row 5" "duplicate id: row 4" ;;
+      nan) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/position row 2" "not finite" ;;
+      duplicate_far) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/id row $last (id " "duplicate id: row 0 has it too" ;;
+      species_last) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/species row $last (id " "species index 7, expected 0 .. 1" ;;
+      next_id) expect_refusal $code "$c.log" "$c/checkpoint_a.h5" "/particles/id row $last: id $next is not below the header's next_id $next" ;;
+      esac
+      [ "$(grep -c '^error' "$c.log")" = 1 ] || fail "not one error message: $(grep '^error' "$c.log")"
+      grep -q "bug in migration" "$c.log" && fail "blamed on migration: $(cat "$c.log")"
+    done
   done
   ;;
 *) fail "unknown case $case_name" ;;

@@ -4,7 +4,12 @@
 #
 #   restart_test.sh CASE SEGDEM MERGE DECK WORKDIR [NP_FIRST NP_SECOND]
 # CASE: exact (run half, resume to the end), stop_file, walltime, kill (SIGKILL mid-run, resume),
-#       deck_change (a changed physics key is refused and named).
+#       deck_change (a changed physics key is refused and named),
+#       ranks (one checkpoint of NP_FIRST ranks resumed on 1, 2 and 3 ranks: each rank reads its
+#       own particles; the run continues on the stored cell->rank map only on NP_FIRST ranks),
+#       stored_map (a checkpoint's map moved to other ranks is the map the resumed run uses, by
+#       the owner_rank its next snapshot records; without a map, or with a damaged one, the
+#       default map; the same final state every time).
 set -euo pipefail
 case_name=$1 segdem=$2 merge=$3 deck=$4 work=$5
 np_a=${6:-1} np_b=${7:-1}
@@ -107,6 +112,50 @@ deck_change)
     fail "the refusal does not name the change: $(cat "$work/b.log")"
   run "$np_b" --resume "$work/changed" --set contact.mu_pp=0.4 --allow-deck-change contact.mu_pp \
     >"$work/c.log" 2>&1 || fail "an explicitly allowed change was refused: $(tail -3 "$work/c.log")"
+  ;;
+ranks)
+  run "$np_a" --out "$work/half" --set time.duration=$half >"$work/a.log" 2>&1 || fail "first half failed"
+  for np in 1 2 3; do
+    cp -r "$work/half" "$work/r$np"
+    run "$np" --resume "$work/r$np" --set time.duration=$full >"$work/r$np.log" 2>&1 ||
+      fail "resume on $np ranks failed: $(tail -5 "$work/r$np.log")"
+    "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/r$np/final.h5" ||
+      fail "the resume on $np ranks differs"
+    if [ "$np" = "$np_a" ]; then
+      want="decomposition: the checkpoint's cell->rank map ($np_a ranks, "
+    else
+      want="decomposition: the default map (the checkpoint's map is for $np_a ranks, this run has $np)"
+    fi
+    grep -qF -- "$want" "$work/r$np.log" || fail "the $np-rank resume does not say '$want': $(grep decomposition "$work/r$np.log")"
+  done
+  ;;
+stored_map)
+  run "$np_a" --out "$work/half" --set time.duration=$half >"$work/a.log" 2>&1 || fail "first half failed"
+  cp "$work/half/checkpoint_a.h5" "$work/original_checkpoint.h5"
+  cp -r "$work/half" "$work/nomap"
+  cp -r "$work/half" "$work/damaged"
+  for c in "$work"/half/checkpoint_?.h5; do "$python" "$here/cell_map.py" shift "$c"; done
+  for c in "$work"/nomap/checkpoint_?.h5; do "$python" "$here/cell_map.py" drop "$c"; done
+  for c in "$work"/damaged/checkpoint_?.h5; do "$python" "$here/cell_map.py" damage "$c"; done
+  # Every cell moved to the next rank: the resumed run must continue on that map.
+  run "$np_a" --resume "$work/half" --set time.duration=$full >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
+  grep -qF "decomposition: the checkpoint's cell->rank map ($np_a ranks, " "$work/b.log" ||
+    fail "the resume does not say it uses the stored map: $(grep decomposition "$work/b.log")"
+  "$python" "$here/cell_map.py" owners "$work/half/snap_000005.h5" "$work/half/checkpoint_a.h5" ||
+    fail "the snapshot after the resume was not written by the ranks of the stored map"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/half/final.h5" || fail "the resume on the stored map differs"
+  # A checkpoint without a map (an older segdem's) resumes on the default map.
+  run "$np_a" --resume "$work/nomap" --set time.duration=$full >"$work/c.log" 2>&1 || fail "resume without a map failed: $(tail -5 "$work/c.log")"
+  grep -qF "decomposition: the default map (the checkpoint holds no cell->rank map)" "$work/c.log" ||
+    fail "the resume without a map does not say so: $(grep decomposition "$work/c.log")"
+  "$python" "$here/cell_map.py" owners "$work/nomap/snap_000005.h5" "$work/original_checkpoint.h5" ||
+    fail "the resume without a map did not continue on the default map"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/nomap/final.h5" || fail "the resume without a map differs"
+  # A damaged map is named and left out; the particle state is all a resume needs.
+  run "$np_a" --resume "$work/damaged" --set time.duration=$full >"$work/d.log" 2>&1 || fail "resume with a damaged map failed: $(tail -5 "$work/d.log")"
+  grep -qE "^warning: the cell->rank map of .*checkpoint_.\.h5 cannot be used \(.*/decomposition/owner row 5: rank 99, expected 0 \.\. $((np_a - 1))" "$work/d.log" ||
+    fail "no warning naming the damaged row: $(grep -i 'warning\|decomposition' "$work/d.log")"
+  "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/damaged/final.h5" || fail "the resume with a damaged map differs"
   ;;
 *)
   fail "unknown case $case_name"

@@ -12,7 +12,8 @@
 // Test-only fault injection: SEGDEM_TEST_FAIL_WRITE=RANK:NAME[:NTH] makes the NTH (default 1)
 // write_rows on a dataset whose path ends in NAME fail on rank RANK of MPI_COMM_WORLD after the
 // real H5Dwrite (as an I/O error reported there would); NAME "@close" fails the NTH close_file
-// of a parallel file instead. For the write-failure tests; never set it in a real run.
+// of a parallel file being written instead. For the write-failure tests; never set it in a real
+// run.
 #pragma once
 
 #include "segdem/particle_fields.hpp"
