@@ -401,6 +401,7 @@ int run(const RunOptions& opt, const Comm& comm) {
                        " s (--set time.duration=...)");
     if (h.step == n_end) {
       if (comm.is_root()) log_complete(std::cout, dir, at.str(), scene, opt);
+      if (opt.report_memory) report_memory(comm, "after reading the checkpoint", log);
       return 0;
     }
     sim.restore(h.step, h.next_id, h.expected, h.feed, restart->owned.particles,

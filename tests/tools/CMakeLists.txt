@@ -23,3 +23,13 @@ add_test(NAME tools_bench_smoke
                  ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke)
 set_tests_properties(tools_bench_smoke PROPERTIES LABELS "tools;mpi" TIMEOUT 300 PROCESSORS 2
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
+
+# segdem-make-checkpoint writes a checkpoint that resumes on 2 and 3 ranks to the same state.
+add_test(NAME tools_make_checkpoint
+         COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_make_checkpoint.sh
+                 $<TARGET_FILE:segdem-make-checkpoint> $<TARGET_FILE:segdem>
+                 ${PROJECT_SOURCE_DIR}/tools/make_checkpoint/box-lattice.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/make_checkpoint)
+set_tests_properties(tools_make_checkpoint PROPERTIES LABELS "tools;mpi;restart" TIMEOUT 300
+                     PROCESSORS 2
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
