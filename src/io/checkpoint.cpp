@@ -349,6 +349,21 @@ std::vector<T> group_by_rank(const std::vector<T>& items, const std::vector<int>
   return out;
 }
 
+// The place of each item in a buffer grouped by destination rank (stable: each rank's items keep
+// their order), into slot (sized like dest), and the count for each rank; an item with dest < 0
+// is dropped (slot -1). Returns the items kept.
+std::int64_t grouped_slots(const std::vector<int>& dest, int size,
+                           std::vector<std::int64_t>& counts, std::vector<std::int64_t>& slot) {
+  counts.assign(static_cast<std::size_t>(size), 0);
+  for (int d : dest)
+    if (d >= 0) ++counts[static_cast<std::size_t>(d)];
+  std::vector<std::int64_t> at(static_cast<std::size_t>(size), 0);
+  for (std::size_t r = 1; r < at.size(); ++r) at[r] = at[r - 1] + counts[r - 1];
+  for (std::size_t k = 0; k < dest.size(); ++k)
+    slot[k] = dest[k] < 0 ? -1 : at[static_cast<std::size_t>(dest[k])]++;
+  return at.empty() ? 0 : at.back();
+}
+
 template <class T>
 void release(std::vector<T>& v) {
   std::vector<T>().swap(v);
@@ -638,48 +653,59 @@ OwnedCheckpoint CheckpointReader::Impl::read_owned(const Decomposition& dec, int
   // restore of the whole file drops them).
   {
     const Block hb = block_of(n_hist, comm.rank(), size);
-    std::vector<HistoryRecord> recs;
-    std::vector<std::int64_t> ints;
+    std::vector<std::int64_t> ints, slot;
     std::vector<double> values;
-    collectively(comm, [&] {
-      recs.resize(hb.count);
+    std::vector<int> to;
+    std::vector<HistoryRecord> send;
+    collectively(comm, [&] { // allocate before the collective reads
       ints.resize(hb.count);
+      slot.resize(hb.count);
       values.resize(hb.count * kMaxHistory);
+      to.resize(hb.count);
+      send.resize(hb.count);
     });
     const auto read_ints = [&](const char* name) {
       h5::read_rows(h5::open_dataset(hg, name), H5T_NATIVE_INT64, hb.offset, hb.count, ints.data(),
                     dxpl.get());
     };
+    // Each column goes straight to its record's place in the send buffer (grouped by directory
+    // rank), so the block is held once.
     read_ints("owner");
-    for (std::size_t k = 0; k < hb.count; ++k) recs[k].owner = ints[k];
+    for (std::size_t k = 0; k < hb.count; ++k) to[k] = directory_rank(ints[k], chunk, size);
+    grouped_slots(to, size, counts, slot);
+    for (std::size_t k = 0; k < hb.count; ++k) send[std::size_t(slot[k])].owner = ints[k];
     read_ints("partner");
-    for (std::size_t k = 0; k < hb.count; ++k) recs[k].partner = ints[k];
+    for (std::size_t k = 0; k < hb.count; ++k) send[std::size_t(slot[k])].partner = ints[k];
     if (has_element) read_ints("element");
     for (std::size_t k = 0; k < hb.count; ++k)
-      recs[k].element = has_element ? static_cast<std::int32_t>(ints[k]) : 0;
+      send[std::size_t(slot[k])].element = has_element ? static_cast<std::int32_t>(ints[k]) : 0;
     h5::read_rows(h5::open_dataset(hg, "value"), H5T_NATIVE_DOUBLE, hb.offset, hb.count,
                   values.data(), dxpl.get());
     for (std::size_t k = 0; k < hb.count; ++k)
-      for (int q = 0; q < kMaxHistory; ++q) recs[k].value[q] = values[k * kMaxHistory + q];
+      for (int q = 0; q < kMaxHistory; ++q)
+        send[std::size_t(slot[k])].value[q] = values[k * kMaxHistory + q];
     release(ints);
     release(values);
-    std::vector<int> to(hb.count);
-    for (std::size_t k = 0; k < hb.count; ++k) to[k] = directory_rank(recs[k].owner, chunk, size);
-    std::vector<HistoryRecord> at_dir =
-        comm.all_to_all_v(group_by_rank(recs, to, size, counts), counts);
-    release(recs);
-    std::vector<HistoryRecord> known;
-    to.clear();
-    for (const HistoryRecord& r : at_dir) {
-      const auto it = std::lower_bound(table.begin(), table.end(), r.owner,
+    std::vector<HistoryRecord> at_dir = comm.all_to_all_v(send, counts);
+    release(send);
+    // At the directory: where each record's particle went.
+    to.assign(at_dir.size(), -1);
+    for (std::size_t k = 0; k < at_dir.size(); ++k) {
+      const ParticleId owner = at_dir[k].owner;
+      const auto it = std::lower_bound(table.begin(), table.end(), owner,
                                        [](const IdEntry& e, ParticleId id) { return e.id < id; });
-      if (it == table.end() || it->id != r.owner) continue;
-      known.push_back(r);
-      to.push_back(it->dest);
+      if (it != table.end() && it->id == owner) to[k] = it->dest;
     }
-    release(at_dir);
     release(table);
-    out.records = comm.all_to_all_v(group_by_rank(known, to, size, counts), counts);
+    slot.resize(at_dir.size());
+    const std::int64_t kept = grouped_slots(to, size, counts, slot);
+    send.resize(std::size_t(kept));
+    for (std::size_t k = 0; k < at_dir.size(); ++k)
+      if (slot[k] >= 0) send[std::size_t(slot[k])] = at_dir[k];
+    release(at_dir);
+    release(slot);
+    release(to);
+    out.records = comm.all_to_all_v(send, counts);
   }
   g = h5::Object();
   hg = h5::Object();
