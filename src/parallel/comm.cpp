@@ -70,15 +70,16 @@ void Comm::broadcast_bytes(std::vector<char>& buf, int root) const {
 }
 
 Comm::Failure Comm::first_failure(int code, const std::string& message) const {
-  // One reduction finds the lowest failing rank and counts the failures; only a failure costs
-  // the broadcast of its code and message.
-  int in[2] = {code != 0 ? -rank_ : -size_, code != 0 ? 1 : 0}, out[2] = {0, 0};
-  MPI_Allreduce(&in[0], &out[0], 1, MPI_INT, MPI_MAX, comm_);
-  MPI_Allreduce(&in[1], &out[1], 1, MPI_INT, MPI_SUM, comm_);
+  // One reduction finds the lowest failing rank (size_ when none); only a failure costs the count
+  // of the failing ranks and the broadcast of its code and message.
+  int mine = code != 0 ? rank_ : size_, first = size_;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm_);
   Failure f;
-  if (out[1] == 0) return f;
-  f.rank = -out[0];
-  f.ranks_failed = out[1];
+  if (first == size_) return f;
+  int failed = code != 0 ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_SUM, comm_);
+  f.rank = first;
+  f.ranks_failed = failed;
   f.code = code;
   MPI_Bcast(&f.code, 1, MPI_INT, f.rank, comm_);
   std::vector<char> buf(message.begin(), message.end());

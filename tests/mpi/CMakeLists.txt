@@ -53,3 +53,11 @@ foreach(np 1 2 3)
   segdem_mpi_test(mpi_field_registry_np${np} ${np} test_mpi_field_registry)
   set_tests_properties(mpi_field_registry_np${np} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# Comm's collective helpers (first_failure, all_to_all_v) at 1-4 ranks.
+add_executable(test_mpi_comm test_comm.cpp)
+target_link_libraries(test_mpi_comm PRIVATE segdem_mpi_gtest_main)
+foreach(np 1 2 3 4)
+  segdem_mpi_test(mpi_comm_np${np} ${np} test_mpi_comm)
+  set_tests_properties(mpi_comm_np${np} PROPERTIES TIMEOUT 120)
+endforeach()
