@@ -94,7 +94,12 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
     const auto t_part = std::chrono::steady_clock::now();
     const int n = comm.size();
     if (spec_.method == BalanceMethod::Metis) {
-      MetisResult r = metis_partition(grid, work, &count, n, 1.03, 7);
+      // One cut, not the library's best-of-four: the run repartitions often, and on a hopper grid
+      // METIS takes most of a rebalance's time (partition.hpp).
+      MetisOptions options;
+      options.seed = 7;
+      options.ncuts = 1;
+      MetisResult r = metis_partition(grid, work, &count, n, 1.03, options);
       event.method = "metis";
       if (r.ok) {
         owner = std::move(r.owner);
