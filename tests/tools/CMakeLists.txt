@@ -23,3 +23,13 @@ add_test(NAME tools_bench_smoke
                  ${CMAKE_CURRENT_BINARY_DIR}/bench_smoke)
 set_tests_properties(tools_bench_smoke PROPERTIES LABELS "tools;mpi" TIMEOUT 300 PROCESSORS 2
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
+
+# segdem-partition on a small state made by segdem run, every figure of the static slabs
+# recounted from the state file, and its refusal of bad input.
+add_test(NAME tools_partition
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_partition_tool.py
+                 $<TARGET_FILE:segdem> $<TARGET_FILE:segdem-partition>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/partition_state.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/partition_tool)
+set_tests_properties(tools_partition PROPERTIES LABELS "tools" TIMEOUT 300
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
