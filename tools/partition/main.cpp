@@ -39,7 +39,7 @@ struct Options {
   std::string input, deck, json;
   std::vector<int> ranks{8, 16, 32, 64, 128, 256};
   double ubvec = 1.03;
-  int seed = 42;
+  MetisOptions metis;
   CostModel cost;
 };
 
@@ -68,7 +68,7 @@ std::vector<MapFigures> evaluate_ranks(const LoadedState& s, const CellCounts& c
   for (const bool halo : {false, true}) {
     t0 = std::chrono::steady_clock::now();
     const MetisResult m =
-        metis_partition(s.grid, work, halo ? &counts.particles : nullptr, n, o.ubvec, o.seed);
+        metis_partition(s.grid, work, halo ? &counts.particles : nullptr, n, o.ubvec, o.metis);
     const double metis_s = seconds_since(t0);
     const char* name = halo ? "metis-halo" : "metis";
     if (m.ok) {
@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--json", o.json, "also write the figures to this file as JSON");
   app.add_option("--ubvec", o.ubvec, "METIS load tolerance (max/mean)")->capture_default_str();
-  app.add_option("--seed", o.seed, "METIS seed")->capture_default_str();
+  app.add_option("--seed", o.metis.seed, "METIS seed")->capture_default_str();
+  app.add_option("--ncuts", o.metis.ncuts, "METIS partitionings tried (best kept)")
+      ->capture_default_str();
   app.add_option("--cell-ns", o.cost.work.cell_ns, "work per cell per step, ns")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -144,7 +146,7 @@ int main(int argc, char** argv) {
     report.counts = &counts;
     report.cost = o.cost;
     report.ubvec = o.ubvec;
-    report.seed = o.seed;
+    report.metis = o.metis;
     for (int n : o.ranks)
       for (MapFigures& f : evaluate_ranks(state, counts, work, n, o))
         report.rows.push_back(std::move(f));

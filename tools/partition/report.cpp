@@ -49,7 +49,9 @@ void print_table(std::ostream& out, const Report& r) {
       << "cost model (ns per step): " << fmt("%.3g", r.cost.work.cell_ns) << " per cell + "
       << fmt("%.3g", r.cost.work.particle_ns) << " per particle + "
       << fmt("%.3g", r.cost.work.contact_ns) << " per contact; " << fmt("%.3g", r.cost.ghost_ns)
-      << " per ghost, " << fmt("%.3g", r.cost.message_ns) << " per neighbour rank\n\n";
+      << " per ghost, " << fmt("%.3g", r.cost.message_ns) << " per neighbour rank\n"
+      << "METIS: ubvec " << fmt("%.4g", r.ubvec) << ", seed " << r.metis.seed << ", ncuts "
+      << r.metis.ncuts << "\n\n";
   char line[256];
   std::snprintf(line, sizeof line, "%6s %-10s %9s %6s %9s %9s %6s %5s %9s %9s %7s %8s\n", "ranks",
                 "method", "imbalance", "empty", "ghost/own", "ghost/max", "nbrs", "max", "edge cut",
@@ -90,7 +92,8 @@ void write_json(std::ostream& out, const Report& r) {
       << ", \"contact_ns\": " << json_number(r.cost.work.contact_ns)
       << ", \"ghost_ns\": " << json_number(r.cost.ghost_ns)
       << ", \"message_ns\": " << json_number(r.cost.message_ns) << "}"
-      << ", \"metis\": {\"ubvec\": " << json_number(r.ubvec) << ", \"seed\": " << r.seed << "}"
+      << ", \"metis\": {\"ubvec\": " << json_number(r.ubvec) << ", \"seed\": " << r.metis.seed
+      << ", \"ncuts\": " << r.metis.ncuts << "}"
       << ", \"rows\": [";
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
     const MapFigures& f = r.rows[k];

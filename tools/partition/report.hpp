@@ -2,6 +2,7 @@
 #pragma once
 
 #include "evaluate.hpp"
+#include "segdem/parallel/partition.hpp"
 #include "state.hpp"
 
 #include <ostream>
@@ -15,7 +16,7 @@ struct Report {
   const CellCounts* counts = nullptr;
   CostModel cost;
   double ubvec = 0;
-  int seed = 0;
+  MetisOptions metis;
   std::vector<MapFigures> rows;
 };
 
