@@ -147,9 +147,13 @@ int main(int argc, char** argv) {
     report.cost = o.cost;
     report.ubvec = o.ubvec;
     report.metis = o.metis;
-    for (int n : o.ranks)
+    for (int n : o.ranks) {
+      const auto t0 = std::chrono::steady_clock::now();
       for (MapFigures& f : evaluate_ranks(state, counts, work, n, o))
         report.rows.push_back(std::move(f));
+      std::cerr << "segdem-partition: " << n << " ranks done in " << seconds_since(t0)
+                << " s\n"; // METIS can take minutes on large, mostly empty grids
+    }
   } catch (const std::exception& e) {
     std::cerr << "segdem-partition: error: " << e.what() << "\n";
     return 2;
