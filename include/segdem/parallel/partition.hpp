@@ -69,6 +69,10 @@ struct MetisOptions {
 // is given, 1 + llround((h_i + h_j)*scale'): cutting edge i-j sends i's particles one way and j's
 // the other. ubvec is the allowed max/mean load (e.g. 1.03). Never throws on a METIS failure:
 // ok = false and note names the return code. n_parts == 1 is answered without calling METIS.
+// Cost: seconds, not milliseconds, on hopper grids. The paper cone's 40x40x66 grid at t = 0.5 s
+// (4,000 particles), 64 parts, CPU time: 1.6 s with halo_weight and ncuts 1, 5 s with ncuts 4;
+// with unit edge weights 12 s and 45 s and a worse map (CONTIG over a mostly empty grid). So
+// pass halo_weight, and consider ncuts = 1 when rebalancing often.
 MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& weight,
                             const std::vector<double>* halo_weight, int n_parts, double ubvec,
                             int seed);
