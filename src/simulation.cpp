@@ -338,7 +338,8 @@ void Simulation::balance() {
     sample = balancer_.measure(comm_, dec_, p_, step_);
     owner = balancer_.propose(comm_, dec_, p_, sample, event);
   }
-  balance_samples_.push_back(sample);
+  last_sample_ = sample;
+  ++balance_checks_;
   if (event.step < 0) return; // nothing was tried
   if (owner) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -63,9 +63,11 @@ public:
   // effect: every rank must install the same map before the next step.
   void set_cell_owners(std::vector<int> owner);
   const Balancer& balancer() const { return balancer_; }
-  // Imbalance measurements and repartition attempts so far (identical on every rank, except
-  // the descriptive fields of attempts, which rank 0 alone fills in).
-  const std::vector<BalanceSample>& balance_samples() const { return balance_samples_; }
+  // The latest imbalance measurement and how many were made (one per check_every steps; only
+  // the latest is kept, so a long run does not accumulate them), and the repartition attempts
+  // so far (identical on every rank, except the descriptive fields rank 0 alone fills in).
+  const BalanceSample& last_balance_sample() const { return last_sample_; }
+  std::int64_t balance_checks() const { return balance_checks_; }
   const std::vector<RebalanceEvent>& rebalance_events() const { return rebalance_events_; }
   const Feed& feed() const { return feed_; }
   const PhaseTimers& timers() const { return timers_; }
@@ -110,7 +112,8 @@ private:
   Decomposition dec_;
   Halo halo_;
   Balancer balancer_;
-  std::vector<BalanceSample> balance_samples_;
+  BalanceSample last_sample_;
+  std::int64_t balance_checks_ = 0;
   std::vector<RebalanceEvent> rebalance_events_;
   std::size_t migrated_ = 0; // particles this rank sent away at the last rebuild
   Particles p_;

@@ -1,5 +1,7 @@
 #include "segdem/app/balance_log.hpp"
 
+#include "segdem/parallel/partition.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,7 +30,7 @@ std::string describe(const RebalanceEvent& e) {
 
 BalanceLog::BalanceLog(const Simulation& sim, const std::string& dir)
     : csv_path_((std::filesystem::path(dir) / "balance.csv").string()),
-      events_path_((std::filesystem::path(dir) / "rebalance.csv").string()), sim_(sim) {
+      events_path_((std::filesystem::path(dir) / "rebalance.csv").string()) {
   if (!sim.comm().is_root()) return;
   const bool fresh = !std::filesystem::exists(csv_path_);
   std::ofstream csv(csv_path_, std::ios::app);
@@ -39,10 +41,10 @@ BalanceLog::BalanceLog(const Simulation& sim, const std::string& dir)
   }
 }
 
-void BalanceLog::print_start(std::ostream& out) const {
-  const BalanceSpec& b = sim_.balancer().spec();
-  const WorkModel& m = sim_.balancer().model();
-  out << "balance: " << balance_method_name(b.method);
+void BalanceLog::print_start(const Simulation& sim, std::ostream& out) const {
+  const BalanceSpec& b = sim.balancer().spec();
+  const WorkModel& m = sim.balancer().model();
+  out << "balance: " << partition_method_name(b.method);
   if (b.method != BalanceMethod::Static)
     out << ", repartition above imbalance " << b.threshold << " (checked every " << b.check_every
         << " steps, at most every " << b.min_interval << ")";
@@ -52,19 +54,22 @@ void BalanceLog::print_start(std::ostream& out) const {
 }
 
 void BalanceLog::after_step(const Simulation& sim, std::ostream& out) {
-  const auto& samples = sim.balance_samples();
   const auto& events = sim.rebalance_events();
-  if (samples.size() == samples_done_ && events.size() == events_done_) return;
+  const bool measured = sim.balance_checks() > checks_done_; // at most one check per step
+  if (!measured && events.size() == events_done_) return;
+  if (measured) {
+    checks_done_ = sim.balance_checks();
+    imbalance_sum_ += sim.last_balance_sample().imbalance;
+    ++imbalance_count_;
+  }
   if (sim.comm().is_root()) {
+    const BalanceSample& s = sim.last_balance_sample();
     std::ofstream csv(csv_path_, std::ios::app);
-    for (std::size_t k = samples_done_; k < samples.size(); ++k) {
-      for (std::size_t r = 0; r < samples[k].rank_work.size(); ++r) {
-        char buf[96];
-        std::snprintf(buf, sizeof buf, "%lld,%.6f,%zu,%.1f\n",
-                      static_cast<long long>(samples[k].step), samples[k].imbalance, r,
-                      samples[k].rank_work[r]);
-        csv << buf;
-      }
+    for (std::size_t r = 0; measured && r < s.rank_work.size(); ++r) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%lld,%.6f,%zu,%.1f\n", static_cast<long long>(s.step),
+                    s.imbalance, r, s.rank_work[r]);
+      csv << buf;
     }
     for (std::size_t k = events_done_; k < events.size(); ++k) {
       const RebalanceEvent& e = events[k];
@@ -85,14 +90,12 @@ void BalanceLog::after_step(const Simulation& sim, std::ostream& out) {
       ev << buf;
     }
   }
-  samples_done_ = samples.size();
   events_done_ = events.size();
 }
 
 void BalanceLog::print_summary(const Simulation& sim, double wall_seconds,
                                std::ostream& out) const {
   if (!sim.comm().is_root()) return;
-  const auto& samples = sim.balance_samples();
   int applied = 0;
   double seconds = 0;
   for (const RebalanceEvent& e : sim.rebalance_events()) {
@@ -100,15 +103,14 @@ void BalanceLog::print_summary(const Simulation& sim, double wall_seconds,
     ++applied;
     seconds += e.seconds_graph + e.seconds_partition + e.seconds_migrate;
   }
-  double mean_imbalance = 0;
-  for (const BalanceSample& s : samples) mean_imbalance += s.imbalance;
-  if (!samples.empty()) mean_imbalance /= static_cast<double>(samples.size());
+  const double mean_imbalance =
+      imbalance_count_ > 0 ? imbalance_sum_ / static_cast<double>(imbalance_count_) : 1.0;
   char line[256];
   std::snprintf(line, sizeof line,
                 "balance: %d rebalance(s), %.3f s (%.2f %% of the run); mean imbalance %.3f "
                 "over %zu checks\n",
                 applied, seconds, wall_seconds > 0 ? 100 * seconds / wall_seconds : 0.0,
-                samples.empty() ? 1.0 : mean_imbalance, samples.size());
+                mean_imbalance, static_cast<std::size_t>(imbalance_count_));
   out << line;
 }
 

@@ -453,7 +453,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   StopConditions stop(dir, walltime);
   Progress progress(sim, log, scene.output.progress_interval);
   BalanceLog balance_log(sim, dir);
-  if (comm.is_root()) balance_log.print_start(log);
+  if (comm.is_root()) balance_log.print_start(sim, log);
   const std::int64_t n = sim.steps_total();
   if (!resuming) sim.prime_forces(); // the initial snapshot shows the forces of the first kick
   check_finite(sim, dir, "in the initial state");

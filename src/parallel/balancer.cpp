@@ -38,18 +38,6 @@ std::vector<char> encode(bool applied, const std::vector<int>& owner) {
 
 } // namespace
 
-const char* balance_method_name(BalanceMethod m) {
-  switch (m) {
-  case BalanceMethod::Static:
-    return "static";
-  case BalanceMethod::Sfc:
-    return "sfc";
-  case BalanceMethod::Metis:
-    return "metis";
-  }
-  return "?";
-}
-
 Balancer::Balancer(const BalanceSpec& spec, WorkModel model) : spec_(spec), model_(model) {}
 
 BalanceSample Balancer::measure(const Comm& comm, const Decomposition& dec, const Particles& p,

@@ -11,6 +11,7 @@
 //
 // Run with any number of ranks, e.g. `mpiexec -n 3 test_mpi_determinism
 // --gtest_filter=Determinism.SettledBed`.
+#include "segdem/app/balance_log.hpp"
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/simulation.hpp"
 #include "state_compare.hpp"
@@ -81,15 +82,6 @@ std::string broadcast_string(const Comm& comm, const std::string& s, int root) {
   std::vector<char> buf(s.begin(), s.end());
   comm.broadcast_bytes(buf, root);
   return std::string(buf.begin(), buf.end());
-}
-
-std::string describe_event(const RebalanceEvent& e) {
-  char b[256];
-  std::snprintf(b, sizeof b, "step %lld %s (%s): imbalance %.3f -> %.3f, %lld cells moved %s",
-                static_cast<long long>(e.step), e.applied ? "rebalanced" : "kept the map",
-                e.method.c_str(), e.imbalance_before, e.imbalance_after,
-                static_cast<long long>(e.cells_moved), e.note.c_str());
-  return b;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -191,7 +183,7 @@ LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t
   for (const RebalanceEvent& e : par.rebalance_events()) res.rebalances += e.applied ? 1 : 0;
   if (world.is_root()) {
     for (const RebalanceEvent& e : par.rebalance_events())
-      std::printf("[%s] %s\n", scene.name.c_str(), describe_event(e).c_str());
+      std::printf("[%s] %s\n", scene.name.c_str(), describe(e).c_str());
     std::printf(
         "[%s] %d ranks: %lld steps, %lld particles, %lld pair + %lld wall contacts at "
         "the end, %lld rebuilds, up to %lld ghosts and %lld pair contacts, %lld rank changes; run "

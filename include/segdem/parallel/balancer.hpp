@@ -31,8 +31,6 @@ struct WorkModel {
   double per_contact = 70.0;
 };
 
-const char* balance_method_name(BalanceMethod m);
-
 // One measurement: the modelled work of every rank (ns per step) and its max/mean.
 struct BalanceSample {
   std::int64_t step = 0;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "segdem/parallel/decomposition.hpp"
+#include "segdem/scene.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -19,7 +20,8 @@
 
 namespace segdem {
 
-enum class PartitionMethod { Static, Sfc, Metis };
+// The deck's [balance] method (scene.hpp): one enum, so names cannot drift apart.
+using PartitionMethod = BalanceMethod;
 const char* partition_method_name(PartitionMethod m); // "static", "sfc", "metis"
 std::optional<PartitionMethod> parse_partition_method(std::string_view s); // inverse; else nullopt
 
