@@ -71,8 +71,11 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
     if (have_pairs) {
       for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
         const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
-        const auto t = static_cast<std::size_t>(GatherList::touching_of(e));
-        const auto k = static_cast<std::size_t>(touch.pair[t]);
+        const std::int32_t c = GatherList::candidate_of(e);
+        const std::int32_t tt = touch.touching_index(c);
+        if (tt < 0) continue;
+        const auto t = static_cast<std::size_t>(tt);
+        const auto k = static_cast<std::size_t>(c);
         rec.partner = p.id[static_cast<std::size_t>(GatherList::is_a(e) ? pairs.b[k] : pairs.a[k])];
         rec.element = 0;
         std::copy_n(&pair_hist_[t * uw], uw, rec.value);

@@ -4,22 +4,24 @@
 
 namespace segdem {
 
+// Branch-free: which side a particle is and whether the candidate touches vary from entry to
+// entry without pattern. The side's sign is a multiplication by +-1 (exact, so f + (-1 * F) is
+// bitwise f - F), a candidate that does not touch reads the zero record.
 void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
-                   const WallList& walls, const Vec3& gravity) {
-  for (std::size_t i = 0; i < p.n_owned; ++i) {
+                   const WallList& walls, const Vec3& gravity, std::size_t i0, std::size_t i1) {
+  static constexpr double kSign[2] = {-1.0, 1.0}; // by side: b receives -F, a receives +F
+  const PairResult* result = touch.result.data() + 1;
+  for (std::size_t i = i0; i < i1; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     int n = 0;
     for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
       const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
-      const auto c = static_cast<std::size_t>(GatherList::touching_of(e));
-      if (GatherList::is_a(e)) {
-        f += touch.force_a[c];
-        t += touch.torque_a[c];
-      } else {
-        f -= touch.force_a[c];
-        t += touch.torque_b[c];
-      }
-      ++n;
+      const std::int32_t slot = touch.slot[static_cast<std::size_t>(GatherList::candidate_of(e))];
+      const PairResult& r = result[slot]; // slot -1: the zero record
+      const int side = e & 1;
+      f += kSign[side] * r.force_a;
+      t += r.torque[static_cast<std::size_t>(1 - side)];
+      n += slot >= 0 ? 1 : 0;
     }
     for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
       const std::int32_t c = walls.slot[static_cast<std::size_t>(k)];

@@ -70,14 +70,29 @@ struct SpeciesBins {
   }
 };
 
+// Interleaves the bits of three cell coordinates (21 bits each): the Z-order index.
+std::uint64_t morton_index(const std::array<int, 3>& c) {
+  const auto spread = [](std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  return spread(static_cast<std::uint64_t>(c[0])) | spread(static_cast<std::uint64_t>(c[1])) << 1 |
+         spread(static_cast<std::uint64_t>(c[2])) << 2;
+}
+
 } // namespace
 
 bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& records,
                         double max_disorder) {
-  std::vector<CellIndex> key(p.n_owned);
+  std::vector<std::uint64_t> key(p.n_owned);
   std::size_t descents = 0;
   for (std::size_t i = 0; i < p.n_owned; ++i) {
-    key[i] = grid.index(grid.coords(p.x[i]));
+    key[i] = morton_index(grid.coords(p.x[i]));
     if (i > 0 && key[i] < key[i - 1]) ++descents;
   }
   if (static_cast<double>(descents) <= max_disorder * static_cast<double>(p.n_owned)) return false;
@@ -161,8 +176,20 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
         }
     }
   }
-  pairs.a = std::move(a);
-  pairs.b = std::move(b);
+  // Ascending lower slot (a counting sort; within a slot, the order of the search).
+  std::vector<std::int32_t> start(p.size() + 1, 0);
+  for (std::size_t k = 0; k < a.size(); ++k)
+    ++start[static_cast<std::size_t>(std::min(a[k], b[k])) + 1];
+  for (std::size_t i = 0; i < p.size(); ++i) start[i + 1] += start[i];
+  pairs.a.resize(a.size());
+  pairs.b.resize(b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto q =
+        static_cast<std::size_t>(start[static_cast<std::size_t>(std::min(a[k], b[k]))]++);
+    pairs.a[q] = a[k];
+    pairs.b[q] = b[k];
+  }
+  pairs.by_lower_slot = pairs.size();
   pairs.type.resize(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k)
     pairs.type[k] =
@@ -244,53 +271,84 @@ void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls,
   list.torque.clear();
 }
 
-void build_gather_list(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-                       GatherList& gather) {
+namespace {
+
+ParticleId partner_id(const Particles& p, const PairList& pairs, std::int32_t e) {
+  const auto k = static_cast<std::size_t>(GatherList::candidate_of(e));
+  return p.id[static_cast<std::size_t>(GatherList::is_a(e) ? pairs.b[k] : pairs.a[k])];
+}
+
+// Ascending partner id within [lo, hi): the summation order of design.md 2.3. A particle has a
+// handful of candidates, so insertion sort.
+void sort_by_partner(const Particles& p, const PairList& pairs, std::int32_t* lo,
+                     std::int32_t* hi) {
+  for (std::int32_t* s = lo + 1; s < hi; ++s) {
+    const std::int32_t e = *s;
+    const ParticleId key = partner_id(p, pairs, e);
+    std::int32_t* q = s;
+    for (; q > lo && partner_id(p, pairs, q[-1]) > key; --q) *q = q[-1];
+    *q = e;
+  }
+}
+
+// Counts each owned particle's entries among candidates [from, to) into count[i + 1] and, with
+// `fill`, writes them at fill[i]++.
+template <class Visit>
+void for_each_end(const PairList& pairs, std::size_t n_owned, std::size_t from, std::size_t to,
+                  Visit visit) {
+  for (std::size_t k = from; k < to; ++k) {
+    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
+    const auto e = static_cast<std::int32_t>(2 * k);
+    if (ia < n_owned) visit(ia, e + 1);
+    if (ib < n_owned) visit(ib, e);
+  }
+}
+
+} // namespace
+
+void build_gather_list(const Particles& p, const PairList& pairs, GatherList& gather) {
   const std::size_t n = p.n_owned;
   gather.offset.assign(n + 1, 0);
-  for (std::int32_t k : touch.pair) {
-    const auto ia = static_cast<std::size_t>(pairs.a[static_cast<std::size_t>(k)]),
-               ib = static_cast<std::size_t>(pairs.b[static_cast<std::size_t>(k)]);
-    if (ia < n) ++gather.offset[ia + 1];
-    if (ib < n) ++gather.offset[ib + 1];
-  }
+  for_each_end(pairs, n, 0, pairs.size(),
+               [&](std::size_t i, std::int32_t) { ++gather.offset[i + 1]; });
   for (std::size_t i = 0; i < n; ++i) gather.offset[i + 1] += gather.offset[i];
-  const auto total = static_cast<std::size_t>(gather.offset.back());
-  gather.entry.resize(total);
-  gather.partner.resize(total);
-  gather.fill.assign(gather.offset.begin(), gather.offset.end() - 1);
-  for (std::size_t t = 0; t < touch.size(); ++t) {
-    const auto k = static_cast<std::size_t>(touch.pair[t]);
-    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
-    const auto e = static_cast<std::int32_t>(2 * t);
-    if (ia < n) {
-      const auto s = static_cast<std::size_t>(gather.fill[ia]++);
-      gather.entry[s] = e + 1;
-      gather.partner[s] = p.id[ib];
-    }
-    if (ib < n) {
-      const auto s = static_cast<std::size_t>(gather.fill[ib]++);
-      gather.entry[s] = e;
-      gather.partner[s] = p.id[ia];
-    }
-  }
-  // Ascending partner id within each particle: the summation order of design.md 2.3. A
-  // particle has a handful of contacts, so insertion sort.
+  gather.entry.resize(static_cast<std::size_t>(gather.offset.back()));
+  std::vector<std::int32_t> fill(gather.offset.begin(), gather.offset.end() - 1);
+  for_each_end(pairs, n, 0, pairs.size(), [&](std::size_t i, std::int32_t e) {
+    gather.entry[static_cast<std::size_t>(fill[i]++)] = e;
+  });
+  for (std::size_t i = 0; i < n; ++i)
+    sort_by_partner(p, pairs, gather.entry.data() + gather.offset[i],
+                    gather.entry.data() + gather.offset[i + 1]);
+}
+
+void extend_gather_list(const Particles& p, const PairList& pairs, std::size_t first_new,
+                        GatherList& gather) {
+  const std::size_t n = p.n_owned, n_old = gather.offset.size() - 1;
+  std::vector<std::int32_t> added(n + 1, 0);
+  for_each_end(pairs, n, first_new, pairs.size(),
+               [&](std::size_t i, std::int32_t) { ++added[i + 1]; });
+  std::vector<std::int32_t> offset(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto lo = static_cast<std::size_t>(gather.offset[i]),
-               hi = static_cast<std::size_t>(gather.offset[i + 1]);
-    for (std::size_t s = lo + 1; s < hi; ++s) {
-      const ParticleId key = gather.partner[s];
-      const std::int32_t e = gather.entry[s];
-      std::size_t q = s;
-      for (; q > lo && gather.partner[q - 1] > key; --q) {
-        gather.partner[q] = gather.partner[q - 1];
-        gather.entry[q] = gather.entry[q - 1];
-      }
-      gather.partner[q] = key;
-      gather.entry[q] = e;
-    }
+    const std::int32_t old = i < n_old ? gather.offset[i + 1] - gather.offset[i] : 0;
+    offset[i + 1] = offset[i] + old + added[i + 1];
   }
+  std::vector<std::int32_t> entry(static_cast<std::size_t>(offset.back()));
+  std::vector<std::int32_t> fill(n);
+  for (std::size_t i = 0; i < n; ++i) { // the old entries first, then the new ones
+    const std::int32_t* from = gather.entry.data() + (i < n_old ? gather.offset[i] : 0);
+    const std::int32_t old = i < n_old ? gather.offset[i + 1] - gather.offset[i] : 0;
+    std::copy_n(from, old, entry.data() + offset[i]);
+    fill[i] = offset[i] + old;
+  }
+  for_each_end(pairs, n, first_new, pairs.size(), [&](std::size_t i, std::int32_t e) {
+    entry[static_cast<std::size_t>(fill[i]++)] = e;
+  });
+  for (std::size_t i = 0; i < n; ++i) // sorted old entries: the insertion sort merges
+    if (added[i + 1] > 0)
+      sort_by_partner(p, pairs, entry.data() + offset[i], entry.data() + offset[i + 1]);
+  gather.offset = std::move(offset);
+  gather.entry = std::move(entry);
 }
 
 } // namespace segdem

@@ -203,10 +203,10 @@ void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
     gap = std::max(gap, a + 2 * max_allowance_);
     if (i < p_.n_owned) allowance2_.push_back(a * a); // owned slots n0.. in order
   }
-  // The last pass's gather (read when history is next collected) covers the new owned
-  // particles too: they touch nothing.
-  if (gather_.offset.size() == n0 + 1) gather_.offset.resize(p_.n_owned + 1, gather_.offset.back());
+  // The gather list takes the new candidates in, each particle's partner order kept.
+  const std::size_t first_new = pairs_.size();
   add_pairs_of_new(p_, fresh_slots, gap, allowance_.r_max, materials_.n_species(), pairs_);
+  extend_gather_list(p_, pairs_, first_new, gather_);
   for (std::size_t i = n0; i < p_.n_owned; ++i) {
     append_wall_candidates(p_, i, scene_.walls, 2 * std::sqrt(allowance2_[i]), walls_);
     walls_.offset.push_back(static_cast<std::int32_t>(walls_.size()));
@@ -317,6 +317,7 @@ void Simulation::rebuild() {
   for (std::size_t i = 0; i < p_.n_owned; ++i) allowance2_[i] = allow_[i] * allow_[i];
   build_pair_list(p_, allow_, allowance_.half_skin, materials_.n_species(), pairs_);
   build_wall_list(p_, scene_.walls, allow_, walls_);
+  build_gather_list(p_, pairs_, gather_);
   store_.attach(p_, pairs_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
@@ -354,25 +355,44 @@ void Simulation::balance() {
   rebalance_events_.push_back(event);
 }
 
+// Walls first (they are few), then the pairs block by block, each block of particles
+// gathered right after its contacts are evaluated, while their results are in cache. Neither
+// the blocks nor the kernel's batches change a result: each contact is evaluated on its own,
+// and each particle sums in the canonical order of its gather list.
 void Simulation::compute_forces() {
   ForceStats fs;
   const double dt = scene_.time.dt;
   const bool rigid = scene_.contact.wall_material == WallMaterial::Rigid;
+  constexpr std::size_t kBlock = 256; // owned particles: ~550 contacts, ~40 KB of results
   std::visit(
       [&](const auto& law) {
         {
-          ScopedPhase t(timers_, Phase::PairForces);
-          compute_pair_forces(law, materials_, p_, pairs_, store_, touch_, dt, kernel_, fs);
+          ScopedPhase t(timers_, Phase::WallForces);
+          compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
         }
-        ScopedPhase t(timers_, Phase::WallForces);
-        compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
+        {
+          ScopedPhase t(timers_, Phase::PairForces);
+          find_touching_pairs(p_, pairs_, store_, touch_);
+          // Candidates an insertion appended are outside the blocks' order: evaluated first.
+          const auto tail = static_cast<std::size_t>(
+              std::lower_bound(touch_.pair.begin(), touch_.pair.end(),
+                               static_cast<std::int32_t>(pairs_.by_lower_slot)) -
+              touch_.pair.begin());
+          evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, tail, touch_.size(), dt,
+                              kernel_, fs);
+        }
+        for_each_pair_block(p_, pairs_, touch_, kBlock, [&](const PairBlock& b) {
+          {
+            ScopedPhase t(timers_, Phase::PairForces);
+            evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, b.t0, b.t1, dt,
+                                kernel_, fs);
+          }
+          ScopedPhase t(timers_, Phase::Gather);
+          gather_forces(p_, touch_, gather_, walls_, scene_.gravity, b.i0, b.i1);
+        });
       },
       law_);
-  {
-    ScopedPhase t(timers_, Phase::Gather);
-    build_gather_list(p_, pairs_, touch_, gather_);
-    gather_forces(p_, touch_, gather_, walls_, scene_.gravity);
-  }
+  fs.pair_contacts = count_pair_contacts(p_, pairs_, touch_);
   max_overlap_ratio_ = fs.max_overlap_ratio;
   pair_contacts_ = fs.pair_contacts;
   wall_contacts_ = fs.wall_contacts;
@@ -486,11 +506,11 @@ std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t b = p_.bytes();
   b += bytes(pairs_.a) + bytes(pairs_.b) + bytes(pairs_.type);
-  b += bytes(touch_.pair) + bytes(touch_.force_a) + bytes(touch_.torque_a) + bytes(touch_.torque_b);
+  b += bytes(touch_.pair) + bytes(touch_.slot) + bytes(touch_.result);
   b += bytes(walls_.particle) + bytes(walls_.wall) + bytes(walls_.element) + bytes(walls_.offset) +
        bytes(walls_.touching) + bytes(walls_.slot) + bytes(walls_.normal) + bytes(walls_.overlap) +
        bytes(walls_.force) + bytes(walls_.torque);
-  b += bytes(gather_.offset) + bytes(gather_.entry) + bytes(gather_.partner) + bytes(gather_.fill);
+  b += bytes(gather_.offset) + bytes(gather_.entry);
   return b + store_.bytes();
 }
 

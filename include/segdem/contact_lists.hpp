@@ -7,6 +7,7 @@
 #include "segdem/contact/law_registry.hpp"
 #include "segdem/types.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -41,23 +42,45 @@ struct ParticleRecords {
 };
 
 // Candidate pairs (a, b) with id[a] < id[b] and at least one of them owned, found at a rebuild.
+// The first `by_lower_slot` of them are in ascending min(a, b), so that a force pass can finish
+// a block of particles (every contact of theirs evaluated) and gather it while its results are
+// still in cache; the ones an insertion appends come after.
 struct PairList {
   std::vector<std::int32_t> a, b;
   std::vector<std::uint8_t> type; // species pair: species[a] * n_species + species[b]
+  std::size_t by_lower_slot = 0;
   std::size_t size() const { return a.size(); }
   void clear() {
     a.clear();
     b.clear();
     type.clear();
+    by_lower_slot = 0;
   }
 };
 
-// The candidates that touch in this force pass (ascending candidate index) and their results,
-// by touching index t.
+// The results of one touching pair: the force on a (b receives -force_a) and the torque on
+// each, torque[0] on a and torque[1] on b. One record, so the gather reads one cache line or two.
+struct PairResult {
+  Vec3 force_a;
+  std::array<Vec3, 2> torque;
+  static PairResult zero() { return {Vec3::Zero(), {Vec3::Zero(), Vec3::Zero()}}; }
+};
+static_assert(sizeof(PairResult) == 9 * sizeof(double), "PairResult must be nine packed doubles");
+
+// The candidates that touch in this force pass (ascending candidate index) and their results;
+// `slot` maps every candidate of that pass to its touching index t, or -1. The results of t are
+// result[t + 1]; result[0] stays zero, so the gather reads it for a candidate that does not
+// touch instead of branching (adding a zero leaves every sum bitwise as it is: a sum that starts
+// at +0 is never -0, and x + (+-0) = x for every other x).
 struct TouchingPairs {
   std::vector<std::int32_t> pair;
-  std::vector<Vec3> force_a, torque_a, torque_b;
+  std::vector<std::int32_t> slot;
+  std::vector<PairResult> result{PairResult::zero()}; // (Eigen leaves {} uninitialised)
   std::size_t size() const { return pair.size(); }
+  // Candidates appended since the pass (an insertion) have not touched yet.
+  std::int32_t touching_index(std::int32_t k) const {
+    return static_cast<std::size_t>(k) < slot.size() ? slot[static_cast<std::size_t>(k)] : -1;
+  }
 };
 
 // Candidate (particle, wall, element) contacts, grouped by owned particle in (wall, element)
@@ -75,15 +98,14 @@ struct WallList {
   std::size_t size() const { return particle.size(); }
 };
 
-// For each owned particle, its touching pairs in ascending partner id. An entry is
-// 2 * t + side (t the touching index), side 1 when the particle is the pair's `a` (it receives
-// +F), 0 when it is `b` (-F).
+// For each owned particle, its candidate pairs in ascending partner id, made when the candidate
+// list is (at a rebuild, extended at an insertion), so that a force pass only skips the
+// candidates that do not touch. An entry is 2 * k + side (k the candidate index), side 1 when
+// the particle is the pair's `a` (it receives +F), 0 when it is `b` (-F).
 struct GatherList {
   std::vector<std::int32_t> offset{0}; // n_owned + 1
   std::vector<std::int32_t> entry;
-  std::vector<ParticleId> partner; // the partner id of each entry (the sort key)
-  std::vector<std::int32_t> fill;  // scratch of the build
-  static std::int32_t touching_of(std::int32_t e) { return e >> 1; }
+  static std::int32_t candidate_of(std::int32_t e) { return e >> 1; }
   static bool is_a(std::int32_t e) { return (e & 1) != 0; }
 };
 

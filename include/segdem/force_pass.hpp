@@ -44,25 +44,36 @@ inline double* raw(std::vector<Vec3>& v) {
   return v.data()->data();
 }
 
-template <class Law>
-void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particles& p,
-                         const PairList& pairs, ContactStore& store, TouchingPairs& touch,
-                         double dt, PairKernel kernel, ForceStats& stats) {
-  touch.pair.clear();
+// The candidates that touch now (branch-free: about half of them do, without pattern), and
+// their history from the last pass.
+inline void find_touching_pairs(const Particles& p, const PairList& pairs, ContactStore& store,
+                                TouchingPairs& touch) {
+  touch.pair.resize(pairs.size());
+  touch.slot.resize(pairs.size());
+  std::size_t n = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Vec3& xa = p.x[static_cast<std::size_t>(pairs.a[k])];
     const Vec3& xb = p.x[static_cast<std::size_t>(pairs.b[k])];
     const Vec3T<double> d{xb.x() - xa.x(), xb.y() - xa.y(), xb.z() - xa.z()};
     const double r_sum = p.radius[static_cast<std::size_t>(pairs.a[k])] +
                          p.radius[static_cast<std::size_t>(pairs.b[k])];
-    if (dot(d, d) < r_sum * r_sum) touch.pair.push_back(static_cast<std::int32_t>(k));
+    const bool touching = dot(d, d) < r_sum * r_sum;
+    touch.pair[n] = static_cast<std::int32_t>(k);
+    touch.slot[k] = touching ? static_cast<std::int32_t>(n) : -1;
+    n += touching ? 1 : 0;
   }
+  touch.pair.resize(n);
   store.select_pairs(touch.pair);
-  const std::size_t n = touch.size();
-  touch.force_a.resize(n);
-  touch.torque_a.resize(n);
-  touch.torque_b.resize(n);
-  if (n == 0) return;
+  touch.result.resize(n + 1); // result[0] stays zero
+}
+
+// Evaluates the touching contacts [first, end) (touching indices) into touch.result.
+template <class Law>
+void evaluate_pair_range(const Law& law, const MaterialTable& mat, const Particles& p,
+                         const PairList& pairs, ContactStore& store, TouchingPairs& touch,
+                         std::size_t first, std::size_t end, double dt, PairKernel kernel,
+                         ForceStats& stats) {
+  if (first >= end) return;
   PairPassData d{raw(p.x),
                  raw(p.v),
                  raw(p.omega),
@@ -72,24 +83,56 @@ void compute_pair_forces(const Law& law, const MaterialTable& mat, const Particl
                  pairs.b.data(),
                  pairs.type.data(),
                  touch.pair.data(),
-                 n,
+                 first,
+                 end,
                  &mat.pair_type(0),
                  dt,
                  store.pair_history_data(),
-                 raw(touch.force_a),
-                 raw(touch.torque_a),
-                 raw(touch.torque_b),
-                 0.0};
-  const AnyContactLaw any(law); // the kernels visit the variant once per pass
+                 touch.result[1].force_a.data(),
+                 touch.result[1].torque[0].data(),
+                 touch.result[1].torque[1].data(),
+                 sizeof(PairResult) / sizeof(double),
+                 stats.max_overlap_ratio};
+  const AnyContactLaw any(law); // the kernels visit the variant once per call
   if (kernel == PairKernel::Simd4) {
     evaluate_pairs_simd4(any, d);
   } else {
     evaluate_pairs_scalar(any, d);
   }
-  for (std::int32_t k : touch.pair) // a cross-rank pair counts on its lower id's rank
-    if (static_cast<std::size_t>(pairs.a[static_cast<std::size_t>(k)]) < p.n_owned)
-      ++stats.pair_contacts;
-  stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, d.max_overlap_ratio);
+  stats.max_overlap_ratio = d.max_overlap_ratio;
+}
+
+// A cross-rank pair counts on its lower id's rank.
+inline std::int64_t count_pair_contacts(const Particles& p, const PairList& pairs,
+                                        const TouchingPairs& touch) {
+  std::int64_t n = 0;
+  for (std::int32_t k : touch.pair)
+    if (static_cast<std::size_t>(pairs.a[static_cast<std::size_t>(k)]) < p.n_owned) ++n;
+  return n;
+}
+
+// Blocks of owned particles for the pair pass: the touching contacts of the sorted part of the
+// list whose lower slot lies in [i0, i1) are [t0, t1); after them every contact of the block's
+// particles is evaluated (the lower slot of a pair is in the block or before it).
+struct PairBlock {
+  std::size_t i0, i1, t0, t1;
+};
+template <class Visit>
+void for_each_pair_block(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
+                         std::size_t block, Visit visit) {
+  std::size_t t = 0;
+  const std::size_t n = touch.size();
+  const auto lower = [&](std::size_t q) {
+    const auto k = static_cast<std::size_t>(touch.pair[q]);
+    return static_cast<std::size_t>(std::min(pairs.a[k], pairs.b[k]));
+  };
+  for (std::size_t i0 = 0; i0 < p.n_owned; i0 += block) {
+    const std::size_t i1 = std::min(i0 + block, p.n_owned);
+    const std::size_t t0 = t;
+    while (t < n && static_cast<std::size_t>(touch.pair[t]) < pairs.by_lower_slot && lower(t) < i1)
+      ++t;
+    visit(PairBlock{i0, i1, t0, t});
+  }
 }
 
 template <class Law>
@@ -138,8 +181,9 @@ void compute_wall_forces(const Law& law, const MaterialTable& mat, const Particl
   }
 }
 
-// Sums forces and torques on owned particles in the canonical order; counts contacts.
+// Sums forces and torques on the owned particles [i0, i1) in the canonical order; counts
+// contacts.
 void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
-                   const WallList& walls, const Vec3& gravity);
+                   const WallList& walls, const Vec3& gravity, std::size_t i0, std::size_t i1);
 
 } // namespace segdem

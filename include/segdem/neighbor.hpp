@@ -11,9 +11,11 @@
 
 namespace segdem {
 
-// Orders the owned particles (and their records) by (cell, id) so neighbours sit close in
-// memory, but only when more than max_disorder of them are out of that order: a settled bed
-// keeps its order, and nothing computed depends on it. Returns whether it sorted.
+// Orders the owned particles (and their records) by (cell, id), the cells in Z (Morton) order,
+// so neighbours sit close in memory in all three directions (in row-major order the next layer
+// of cells is a whole layer of particles away, beyond the L2 cache of a large bed), but only when
+// more than max_disorder of them are out of that order: a settled bed keeps its order, and nothing
+// computed depends on it. Returns whether it sorted.
 bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& records,
                         double max_disorder);
 
@@ -47,8 +49,11 @@ void append_wall_candidates(const Particles& p, std::size_t i, const std::vector
 // each pair once (r_max: the largest radius of the scene). Returns how many it added.
 std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>& fresh,
                              double skin, double r_max, int n_species, PairList& pairs);
-// Each owned particle's touching pairs in ascending partner id.
-void build_gather_list(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-                       GatherList& gather);
+// Each owned particle's candidate pairs in ascending partner id.
+void build_gather_list(const Particles& p, const PairList& pairs, GatherList& gather);
+// After an insertion: the owned particles from gather.offset.size() - 1 on are new, and so are
+// the candidates from `first_new` on; merges them in, keeping every particle's order.
+void extend_gather_list(const Particles& p, const PairList& pairs, std::size_t first_new,
+                        GatherList& gather);
 
 } // namespace segdem

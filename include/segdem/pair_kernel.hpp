@@ -25,14 +25,16 @@ struct PairPassData {
   const std::int32_t* b;
   const std::uint8_t* type;
   const std::int32_t* touching; // candidate index of each touching contact
-  std::size_t n_touching;
+  std::size_t first;            // the contacts [first, end) of `touching` are evaluated
+  std::size_t end;
   const PairConstants* constants; // by pair type
   double dt;
   double* history; // width H per touching contact
-  double* force_a;
+  double* force_a; // results of touching contact t at [stride * t, + 3)
   double* torque_a;
   double* torque_b;
-  double max_overlap_ratio; // out: max delta / smaller diameter
+  std::size_t stride;       // doubles from one contact's results to the next
+  double max_overlap_ratio; // out: max delta / smaller diameter (not below its value on entry)
 };
 
 template <class T, class Law>
@@ -41,9 +43,10 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
   constexpr int W = L::kWidth;
   constexpr int H = Law::kHistory;
   T max_ratio = T(0.0);
-  for (std::size_t t0 = 0; t0 < d.n_touching; t0 += W) {
+  const std::size_t stride = d.stride;
+  for (std::size_t t0 = d.first; t0 < d.end; t0 += W) {
     // A short last batch repeats its last contact in the spare lanes, which are not stored.
-    const std::size_t used = d.n_touching - t0 < W ? d.n_touching - t0 : W;
+    const std::size_t used = d.end - t0 < W ? d.end - t0 : W;
     std::size_t t[W], ia[W], ib[W];
     const PairConstants* c[W];
     T n_roll_values;
@@ -104,13 +107,13 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
 
     auto store = [&](double* base, const Vec3T<T>& v3) {
       L::scatter(v3.x, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[3 * t[l]] = v;
+        if (static_cast<std::size_t>(l) < used) base[stride * t[l]] = v;
       });
       L::scatter(v3.y, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[3 * t[l] + 1] = v;
+        if (static_cast<std::size_t>(l) < used) base[stride * t[l] + 1] = v;
       });
       L::scatter(v3.z, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[3 * t[l] + 2] = v;
+        if (static_cast<std::size_t>(l) < used) base[stride * t[l] + 2] = v;
       });
     };
     store(d.force_a, r.force_i);
@@ -123,7 +126,8 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
       });
     max_ratio = lane_max(max_ratio, k.delta / (T(2.0) * lane_min(r_a, r_b)));
   }
-  d.max_overlap_ratio = L::max_lane(max_ratio);
+  const double m = L::max_lane(max_ratio);
+  if (m > d.max_overlap_ratio) d.max_overlap_ratio = m;
 }
 
 } // namespace segdem

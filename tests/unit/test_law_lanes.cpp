@@ -82,11 +82,25 @@ Output run(const AnyContactLaw& law, const MaterialTable& m, const Batch& in, do
   o.torque_a.assign(3 * in.n, 0.0);
   o.torque_b.assign(3 * in.n, 0.0);
   o.history = in.history;
-  PairPassData d{
-      in.x.data(),       in.v.data(), in.omega.data(),  in.radius.data(),   in.contacts.data(),
-      in.a.data(),       in.b.data(), in.type.data(),   in.touching.data(), in.n,
-      &m.pair_type(0),   dt,          o.history.data(), o.force.data(),     o.torque_a.data(),
-      o.torque_b.data(), 0.0};
+  PairPassData d{in.x.data(),
+                 in.v.data(),
+                 in.omega.data(),
+                 in.radius.data(),
+                 in.contacts.data(),
+                 in.a.data(),
+                 in.b.data(),
+                 in.type.data(),
+                 in.touching.data(),
+                 0,
+                 in.n,
+                 &m.pair_type(0),
+                 dt,
+                 o.history.data(),
+                 o.force.data(),
+                 o.torque_a.data(),
+                 o.torque_b.data(),
+                 3,
+                 0.0};
   if (simd) {
     evaluate_pairs_simd4(law, d);
   } else {
