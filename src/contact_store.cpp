@@ -1,6 +1,7 @@
 #include "segdem/contact_store.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace segdem {
 
@@ -25,20 +26,46 @@ const HistoryRecord* find(const ParticleRecords& r, std::size_t i, ParticleId pa
 
 } // namespace
 
-void ContactStore::carry(int w, const std::vector<std::int32_t>& touching,
-                         std::vector<std::int32_t>& slot, std::vector<std::int32_t>& holders,
-                         std::vector<double>& hist, std::vector<double>& spare) {
-  const auto uw = static_cast<std::size_t>(w);
-  spare.resize(touching.size() * uw);
-  for (std::size_t t = 0; t < touching.size(); ++t) {
+namespace {
+
+// The copy of carry() for a width known at compile time: a few moves per contact, where
+// std::copy_n with a run-time count calls memmove (a tenth of a settled bed's step).
+template <std::size_t W>
+void carry_fixed(const std::vector<std::int32_t>& touching, std::size_t t0, std::size_t t1,
+                 const std::vector<std::int32_t>& slot, const double* hist, double* spare) {
+  for (std::size_t t = t0; t < t1; ++t) {
     const std::int32_t s = slot[static_cast<std::size_t>(touching[t])];
-    double* to = &spare[t * uw];
+    double* to = spare + t * W;
     if (s >= 0) {
-      std::copy_n(&hist[static_cast<std::size_t>(s) * uw], uw, to);
+      const double* from = hist + static_cast<std::size_t>(s) * W;
+      for (std::size_t h = 0; h < W; ++h) to[h] = from[h];
     } else {
-      std::fill_n(to, uw, 0.0); // a contact that begins has no history
+      for (std::size_t h = 0; h < W; ++h) to[h] = 0.0; // a contact that begins has no history
     }
   }
+}
+
+template <std::size_t... W>
+void carry_any(std::size_t w, std::index_sequence<W...>, const std::vector<std::int32_t>& touching,
+               std::size_t t0, std::size_t t1, const std::vector<std::int32_t>& slot,
+               const double* hist, double* spare) {
+  ((w == W + 1 ? carry_fixed<W + 1>(touching, t0, t1, slot, hist, spare) : void()), ...);
+}
+
+} // namespace
+
+void ContactStore::carry(int w, const std::vector<std::int32_t>& touching, std::size_t t0,
+                         std::size_t t1, const std::vector<std::int32_t>& slot,
+                         const std::vector<double>& hist, std::vector<double>& spare) {
+  const auto uw = static_cast<std::size_t>(w);
+  if (spare.size() < t1 * uw) spare.resize(t1 * uw); // keeps its capacity from pass to pass
+  carry_any(uw, std::make_index_sequence<static_cast<std::size_t>(kMaxHistory)>{}, touching, t0, t1,
+            slot, hist.data(), spare.data());
+}
+
+void ContactStore::finish(const std::vector<std::int32_t>& touching,
+                          std::vector<std::int32_t>& slot, std::vector<std::int32_t>& holders,
+                          std::vector<double>& hist, std::vector<double>& spare) {
   for (std::int32_t k : holders) slot[static_cast<std::size_t>(k)] = -1; // ended or moved
   for (std::size_t t = 0; t < touching.size(); ++t)
     slot[static_cast<std::size_t>(touching[t])] = static_cast<std::int32_t>(t);
@@ -46,12 +73,22 @@ void ContactStore::carry(int w, const std::vector<std::int32_t>& touching,
   hist.swap(spare);
 }
 
-void ContactStore::select_pairs(const std::vector<std::int32_t>& touching) {
-  if (width_ > 0) carry(width_, touching, pair_slot_, pair_holders_, pair_hist_, pair_spare_);
+void ContactStore::carry_pairs(const std::vector<std::int32_t>& touching, std::size_t t0,
+                               std::size_t t1) {
+  if (width_ > 0) carry(width_, touching, t0, t1, pair_slot_, pair_hist_, pair_spare_);
+}
+
+void ContactStore::end_pairs(const std::vector<std::int32_t>& touching) {
+  if (width_ == 0) return;
+  pair_spare_.resize(touching.size() * static_cast<std::size_t>(width_));
+  finish(touching, pair_slot_, pair_holders_, pair_hist_, pair_spare_);
 }
 
 void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
-  if (width_ > 0) carry(width_, touching, wall_slot_, wall_holders_, wall_hist_, wall_spare_);
+  if (width_ == 0) return;
+  wall_spare_.resize(touching.size() * static_cast<std::size_t>(width_));
+  carry(width_, touching, 0, touching.size(), wall_slot_, wall_hist_, wall_spare_);
+  finish(touching, wall_slot_, wall_holders_, wall_hist_, wall_spare_);
 }
 
 ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
@@ -65,6 +102,7 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
   const bool have_pairs = gather.offset.size() == n + 1 && touch.size() > 0;
   const bool have_walls = walls.offset.size() == n + 1;
   const auto uw = static_cast<std::size_t>(width_);
+  out.records.reserve(2 * touch.size() + walls.touching.size()); // both owned ends, at most
   for (std::size_t i = 0; i < n; ++i) {
     HistoryRecord rec{};
     rec.owner = p.id[i];

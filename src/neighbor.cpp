@@ -143,7 +143,7 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
     return p.id[i] < p.id[j];
   };
   std::vector<std::int32_t> a, b;
-  const std::size_t expect = pairs.size() + pairs.size() / 8 + 64; // like the last list
+  const std::size_t expect = pairs.a.capacity() + 64; // like the last list (clear() keeps it)
   a.reserve(expect);
   b.reserve(expect);
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -21,11 +21,6 @@ double max_diameter(const Scene& s) {
   return d;
 }
 
-CellGrid make_grid(const Scene& s) {
-  const double min_cell = std::max(s.neighbor.cell_size, max_diameter(s) + s.neighbor.skin);
-  return CellGrid(s.domain_lo, s.domain_hi, min_cell);
-}
-
 // The spins of the [init] particles, sorted by id.
 std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
   std::vector<std::pair<ParticleId, Vec3>> out;
@@ -36,9 +31,21 @@ std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
 
 } // namespace
 
+// The automatic cell edge is the largest diameter + skin, or twice the largest diameter + skin
+// when a feed pours particles in: the cell edge caps how far a fast particle may move between
+// rebuilds (AllowanceRule), and with the smallest cells a falling large particle gets half the
+// skin and forces a rebuild every ~7 steps of the paper's feed; the wider cells cost a thicker
+// ghost layer (more halo traffic, not more pairs).
+CellGrid engine_grid(const Scene& s) {
+  const double smallest = max_diameter(s) + s.neighbor.skin;
+  const double automatic = (s.feed.enabled ? 2 : 1) * max_diameter(s) + s.neighbor.skin;
+  const double edge = s.neighbor.cell_size > 0 ? s.neighbor.cell_size : automatic;
+  return CellGrid(s.domain_lo, s.domain_hi, std::max(edge, smallest));
+}
+
 Simulation::Simulation(const Scene& scene, const Comm& comm)
     : scene_(scene), comm_(comm), materials_(scene), law_(make_contact_law(scene.contact)),
-      dec_(Decomposition::horizontal_slabs(make_grid(scene), comm.size())),
+      dec_(Decomposition::horizontal_slabs(engine_grid(scene), comm.size())),
       halo_(dec_, comm.rank(), ghost_fields(law_)), balancer_(scene.balance),
       store_(history_size(law_)), feed_(scene, materials_) {
   kernel_ = choose_pair_kernel(true, kernel_note_);
@@ -355,41 +362,38 @@ void Simulation::balance() {
   rebalance_events_.push_back(event);
 }
 
-// Walls first (they are few), then the pairs block by block, each block of particles
-// gathered right after its contacts are evaluated, while their results are in cache. Neither
-// the blocks nor the kernel's batches change a result: each contact is evaluated on its own,
-// and each particle sums in the canonical order of its gather list.
+// Walls first (they are few), then the pairs block by block: a block's candidates are
+// tested, its touching contacts evaluated and its particles gathered while all of it is in
+// cache. Neither the blocks nor the kernel's batches change a result: each contact is
+// evaluated on its own, and each particle sums in the canonical order of its gather list.
 void Simulation::compute_forces() {
   ForceStats fs;
   const double dt = scene_.time.dt;
   const bool rigid = scene_.contact.wall_material == WallMaterial::Rigid;
-  constexpr std::size_t kBlock = 256; // owned particles: ~550 contacts, ~40 KB of results
+  constexpr std::size_t kBlock = 256; // owned particles: ~1000 candidates, ~40 KB of results
   std::visit(
       [&](const auto& law) {
         {
           ScopedPhase t(timers_, Phase::WallForces);
           compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
         }
-        {
+        const auto pairs_of = [&](std::size_t k0, std::size_t k1) {
           ScopedPhase t(timers_, Phase::PairForces);
-          find_touching_pairs(p_, pairs_, store_, touch_);
-          // Candidates an insertion appended are outside the blocks' order: evaluated first.
-          const auto tail = static_cast<std::size_t>(
-              std::lower_bound(touch_.pair.begin(), touch_.pair.end(),
-                               static_cast<std::int32_t>(pairs_.by_lower_slot)) -
-              touch_.pair.begin());
-          evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, tail, touch_.size(), dt,
-                              kernel_, fs);
-        }
-        for_each_pair_block(p_, pairs_, touch_, kBlock, [&](const PairBlock& b) {
-          {
-            ScopedPhase t(timers_, Phase::PairForces);
-            evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, b.t0, b.t1, dt,
-                                kernel_, fs);
-          }
-          ScopedPhase t(timers_, Phase::Gather);
-          gather_forces(p_, touch_, gather_, walls_, scene_.gravity, b.i0, b.i1);
-        });
+          const auto [t0, t1] = find_touching_pairs(p_, pairs_, k0, k1, store_, touch_);
+          evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, t0, t1, dt, kernel_, fs);
+        };
+        touch_.pair.clear();
+        touch_.slot.resize(pairs_.size());
+        store_.begin_pairs();
+        // Candidates an insertion appended are outside the blocks' order: they go first.
+        pairs_of(pairs_.by_lower_slot, pairs_.size());
+        for_each_pair_block(pairs_, p_.n_owned, kBlock,
+                            [&](std::size_t i0, std::size_t i1, std::size_t k0, std::size_t k1) {
+                              pairs_of(k0, k1);
+                              ScopedPhase t(timers_, Phase::Gather);
+                              gather_forces(p_, touch_, gather_, walls_, scene_.gravity, i0, i1);
+                            });
+        store_.end_pairs(touch_.pair);
       },
       law_);
   fs.pair_contacts = count_pair_contacts(p_, pairs_, touch_);

@@ -10,25 +10,37 @@
 #include "segdem/particles.hpp"
 
 #include <cstddef>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace segdem {
 
 class ContactStore {
 public:
-  explicit ContactStore(int width = 0) : width_(width) {}
+  explicit ContactStore(int width = 0) : width_(width) {
+    if (width < 0 || width > kMaxHistory) // records and the copies hold kMaxHistory at most
+      throw std::invalid_argument("ContactStore: history width " + std::to_string(width) +
+                                  " outside 0.." + std::to_string(kMaxHistory));
+  }
   int width() const { return width_; }
 
   // --- the force pass ---------------------------------------------------------------------
-  // The candidates touching in this pass (ascending): each gets the history it had in the last
-  // pass (or from the last rebuild), a contact that begins gets zeros, and every other
-  // candidate's history is gone.
-  void select_pairs(const std::vector<std::int32_t>& touching);
+  // The pairs are found and evaluated in pieces (blocks of particles): begin_pairs(), then for
+  // each piece carry_pairs() for its new touching contacts [t0, t1) of `touching`, which gives
+  // each the history it had in the last pass (or from the last rebuild) and a contact that
+  // begins zeros, then end_pairs(): every candidate that no longer touches loses its history.
+  void begin_pairs() {}
+  void carry_pairs(const std::vector<std::int32_t>& touching, std::size_t t0, std::size_t t1);
+  void end_pairs(const std::vector<std::int32_t>& touching);
+  // Between begin_pairs() and end_pairs(): the history of this pass, touching index t at
+  // [t * width(), + width()) (valid until the next carry_pairs()).
+  double* pair_pass_history() { return pair_spare_.data(); }
+  // Walls in one piece: the candidates touching in this pass, as for the pairs.
   void select_walls(const std::vector<std::int32_t>& touching);
-  // History of touching contact t of this pass (width() doubles).
+  // History of touching contact t of the last pass (width() doubles).
   double* pair_history(std::size_t t) { return &pair_hist_[t * width_]; }
   double* wall_history(std::size_t t) { return &wall_hist_[t * width_]; }
-  double* pair_history_data() { return pair_hist_.data(); }
 
   // --- rebuilds, insertions, migration, checkpoints -----------------------------------------
   // Takes the history out of the lists into per-particle records (once: a second call before
@@ -57,9 +69,14 @@ public:
 private:
   ParticleRecords collect(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
                           const GatherList& gather, const WallList& walls) const;
-  static void carry(int width, const std::vector<std::int32_t>& touching,
-                    std::vector<std::int32_t>& slot, std::vector<std::int32_t>& previous,
-                    std::vector<double>& hist, std::vector<double>& spare);
+  // New touching [t0, t1) get their history from `hist` into `spare`.
+  static void carry(int width, const std::vector<std::int32_t>& touching, std::size_t t0,
+                    std::size_t t1, const std::vector<std::int32_t>& slot,
+                    const std::vector<double>& hist, std::vector<double>& spare);
+  // The slots of the new touching set; `spare` becomes the history.
+  static void finish(const std::vector<std::int32_t>& touching, std::vector<std::int32_t>& slot,
+                     std::vector<std::int32_t>& holders, std::vector<double>& hist,
+                     std::vector<double>& spare);
 
   int width_;
   // Per candidate: where its history is in *_hist_, or -1 (none, i.e. zero).

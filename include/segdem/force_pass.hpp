@@ -44,27 +44,31 @@ inline double* raw(std::vector<Vec3>& v) {
   return v.data()->data();
 }
 
-// The candidates that touch now (branch-free: about half of them do, without pattern), and
-// their history from the last pass.
-inline void find_touching_pairs(const Particles& p, const PairList& pairs, ContactStore& store,
-                                TouchingPairs& touch) {
-  touch.pair.resize(pairs.size());
-  touch.slot.resize(pairs.size());
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+// Appends the candidates [k0, k1) that touch now to touch.pair and gives them their history
+// from the last pass; returns the touching range they got. Branch-free: about half of the
+// candidates touch, without pattern.
+inline std::pair<std::size_t, std::size_t>
+find_touching_pairs(const Particles& p, const PairList& pairs, std::size_t k0, std::size_t k1,
+                    ContactStore& store, TouchingPairs& touch) {
+  const std::size_t t0 = touch.pair.size();
+  touch.pair.resize(t0 + (k1 - k0));
+  std::size_t n = t0;
+  for (std::size_t k = k0; k < k1; ++k) {
     const Vec3& xa = p.x[static_cast<std::size_t>(pairs.a[k])];
     const Vec3& xb = p.x[static_cast<std::size_t>(pairs.b[k])];
     const Vec3T<double> d{xb.x() - xa.x(), xb.y() - xa.y(), xb.z() - xa.z()};
     const double r_sum = p.radius[static_cast<std::size_t>(pairs.a[k])] +
                          p.radius[static_cast<std::size_t>(pairs.b[k])];
-    const bool touching = dot(d, d) < r_sum * r_sum;
+    // Arithmetic, not a conditional: the compiler turns `touching ? n : -1` into a branch.
+    const std::int32_t touching = dot(d, d) < r_sum * r_sum ? 1 : 0;
     touch.pair[n] = static_cast<std::int32_t>(k);
-    touch.slot[k] = touching ? static_cast<std::int32_t>(n) : -1;
-    n += touching ? 1 : 0;
+    touch.slot[k] = static_cast<std::int32_t>(n) * touching + (touching - 1);
+    n += static_cast<std::size_t>(touching);
   }
   touch.pair.resize(n);
-  store.select_pairs(touch.pair);
-  touch.result.resize(n + 1); // result[0] stays zero
+  store.carry_pairs(touch.pair, t0, n);
+  if (touch.result.size() < n + 1) touch.result.resize(n + 1); // result[0] stays zero
+  return {t0, n};
 }
 
 // Evaluates the touching contacts [first, end) (touching indices) into touch.result.
@@ -87,7 +91,7 @@ void evaluate_pair_range(const Law& law, const MaterialTable& mat, const Particl
                  end,
                  &mat.pair_type(0),
                  dt,
-                 store.pair_history_data(),
+                 store.pair_pass_history(),
                  touch.result[1].force_a.data(),
                  touch.result[1].torque[0].data(),
                  touch.result[1].torque[1].data(),
@@ -111,27 +115,20 @@ inline std::int64_t count_pair_contacts(const Particles& p, const PairList& pair
   return n;
 }
 
-// Blocks of owned particles for the pair pass: the touching contacts of the sorted part of the
-// list whose lower slot lies in [i0, i1) are [t0, t1); after them every contact of the block's
-// particles is evaluated (the lower slot of a pair is in the block or before it).
-struct PairBlock {
-  std::size_t i0, i1, t0, t1;
-};
+// Blocks of `block` owned particles [i0, i1) with the candidates [k0, k1) of the sorted part
+// of the list whose lower slot lies in the block: after them, every contact of the block's
+// particles is known (the lower slot of a pair is in the block or before it).
 template <class Visit>
-void for_each_pair_block(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-                         std::size_t block, Visit visit) {
-  std::size_t t = 0;
-  const std::size_t n = touch.size();
-  const auto lower = [&](std::size_t q) {
-    const auto k = static_cast<std::size_t>(touch.pair[q]);
-    return static_cast<std::size_t>(std::min(pairs.a[k], pairs.b[k]));
-  };
-  for (std::size_t i0 = 0; i0 < p.n_owned; i0 += block) {
-    const std::size_t i1 = std::min(i0 + block, p.n_owned);
-    const std::size_t t0 = t;
-    while (t < n && static_cast<std::size_t>(touch.pair[t]) < pairs.by_lower_slot && lower(t) < i1)
-      ++t;
-    visit(PairBlock{i0, i1, t0, t});
+void for_each_pair_block(const PairList& pairs, std::size_t n_owned, std::size_t block,
+                         Visit visit) {
+  std::size_t k = 0;
+  for (std::size_t i0 = 0; i0 < n_owned; i0 += block) {
+    const std::size_t i1 = std::min(i0 + block, n_owned);
+    const std::size_t k0 = k;
+    while (k < pairs.by_lower_slot &&
+           static_cast<std::size_t>(std::min(pairs.a[k], pairs.b[k])) < i1)
+      ++k;
+    visit(i0, i1, k0, k);
   }
 }
 

@@ -27,9 +27,9 @@ bool sort_owned_by_cell(Particles& p, const CellGrid& grid, ParticleRecords& rec
 struct AllowanceRule {
   double half_skin = 0;
   double dt = 0;
-  double steps_ahead = 20; // a fast particle's allowance lasts about this many steps
-  double cell_edge = 0;    // smallest ownership cell edge
-  double r_max = 0;        // largest particle radius of the scene
+  double steps_ahead = 100; // a fast particle's allowance lasts about this many steps
+  double cell_edge = 0;     // smallest ownership cell edge
+  double r_max = 0;         // largest particle radius of the scene
   double operator()(double speed, double radius) const;
   double max_cap(double r_min) const; // the largest allowance any particle can get
 };

@@ -23,6 +23,11 @@
 
 namespace segdem {
 
+// The cells the Simulation builds for a scene: edge neighbor.cell_size if set, else largest
+// diameter + skin, or twice the largest diameter + skin with a feed (never below largest
+// diameter + skin), tiling the domain.
+CellGrid engine_grid(const Scene& scene);
+
 // Global figures of the current state (collective to compute; used for reports only, never fed
 // back into the dynamics).
 struct GlobalStats {

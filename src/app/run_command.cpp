@@ -165,8 +165,8 @@ std::vector<std::string> check_resumable(const CheckpointHeader& h, const Scene&
   std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
                     " differs from the one the checkpoint was written with:\n";
   for (const std::string& d : diff) msg += "  " + d + "\n";
-  msg += "(time.duration, output.*, checkpoint.* and init.from may change freely; allow another "
-         "key with --allow-deck-change KEY)";
+  msg += "(time.duration, output.*, checkpoint.*, balance.* and init.from may change freely; "
+         "allow another key with --allow-deck-change KEY)";
   throw UsageError(msg);
 }
 

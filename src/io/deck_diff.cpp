@@ -60,8 +60,9 @@ bool is_allowed(const std::string& key, const std::vector<std::string>& allowed)
 } // namespace
 
 // init.from is where the initial state was found; its content is pinned by init.sha256.
+// balance.* moves ownership only, and results do not depend on it (bitwise, tested).
 const std::vector<std::string> kNonPhysicsKeys = {"time.duration", "output", "checkpoint",
-                                                  "init.from"};
+                                                  "init.from", "balance"};
 
 std::string physics_fingerprint(const std::string& resolved_toml) {
   std::map<std::string, std::string> keys;

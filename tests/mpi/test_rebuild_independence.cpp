@@ -62,6 +62,9 @@ Scene pour_scene(double skin) {
   s.feed.target_count = 150;
   s.feed.max_attempts = 50;
   s.neighbor.skin = skin;
+  // The smallest cells (largest diameter + skin), so that the cap on a fast particle's
+  // allowance follows the skin and the skins rebuild on very different schedules.
+  s.neighbor.cell_size = 0.005 + skin;
   return s;
 }
 

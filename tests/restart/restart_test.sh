@@ -130,7 +130,10 @@ ranks)
   done
   ;;
 stored_map)
-  run "$np_a" --out "$work/half" --set time.duration=$half >"$work/a.log" 2>&1 || fail "first half failed"
+  # Static balance throughout: the first half's map is the default one, and no rebalance moves
+  # a map before the snapshot that shows it. The resumes change balance.check_every back to the
+  # deck's, which a resume accepts (balance.* moves ownership only).
+  run "$np_a" --out "$work/half" --set time.duration=$half --set balance.method=static --set balance.check_every=50 >"$work/a.log" 2>&1 || fail "first half failed"
   cp "$work/half/checkpoint_a.h5" "$work/original_checkpoint.h5"
   cp -r "$work/half" "$work/nomap"
   cp -r "$work/half" "$work/damaged"
@@ -138,21 +141,21 @@ stored_map)
   for c in "$work"/nomap/checkpoint_?.h5; do "$python" "$here/cell_map.py" drop "$c"; done
   for c in "$work"/damaged/checkpoint_?.h5; do "$python" "$here/cell_map.py" damage "$c"; done
   # Every cell moved to the next rank: the resumed run must continue on that map.
-  run "$np_a" --resume "$work/half" --set time.duration=$full >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
+  run "$np_a" --resume "$work/half" --set time.duration=$full --set balance.method=static >"$work/b.log" 2>&1 || fail "resume failed: $(tail -5 "$work/b.log")"
   grep -qF "decomposition: the checkpoint's cell->rank map ($np_a ranks, " "$work/b.log" ||
     fail "the resume does not say it uses the stored map: $(grep decomposition "$work/b.log")"
   "$python" "$here/cell_map.py" owners "$work/half/snap_000005.h5" "$work/half/checkpoint_a.h5" ||
     fail "the snapshot after the resume was not written by the ranks of the stored map"
   "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/half/final.h5" || fail "the resume on the stored map differs"
   # A checkpoint without a map (an older segdem's) resumes on the default map.
-  run "$np_a" --resume "$work/nomap" --set time.duration=$full >"$work/c.log" 2>&1 || fail "resume without a map failed: $(tail -5 "$work/c.log")"
+  run "$np_a" --resume "$work/nomap" --set time.duration=$full --set balance.method=static >"$work/c.log" 2>&1 || fail "resume without a map failed: $(tail -5 "$work/c.log")"
   grep -qF "decomposition: the default map (the checkpoint holds no cell->rank map)" "$work/c.log" ||
     fail "the resume without a map does not say so: $(grep decomposition "$work/c.log")"
   "$python" "$here/cell_map.py" owners "$work/nomap/snap_000005.h5" "$work/original_checkpoint.h5" ||
     fail "the resume without a map did not continue on the default map"
   "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/nomap/final.h5" || fail "the resume without a map differs"
   # A damaged map is named and left out; the particle state is all a resume needs.
-  run "$np_a" --resume "$work/damaged" --set time.duration=$full >"$work/d.log" 2>&1 || fail "resume with a damaged map failed: $(tail -5 "$work/d.log")"
+  run "$np_a" --resume "$work/damaged" --set time.duration=$full --set balance.method=static >"$work/d.log" 2>&1 || fail "resume with a damaged map failed: $(tail -5 "$work/d.log")"
   grep -qE "^warning: the cell->rank map of .*checkpoint_.\.h5 cannot be used \(.*/decomposition/owner row 5: rank 99, expected 0 \.\. $((np_a - 1))" "$work/d.log" ||
     fail "no warning naming the damaged row: $(grep -i 'warning\|decomposition' "$work/d.log")"
   "$python" "$here/compare_states.py" "$work/ref/final.h5" "$work/damaged/final.h5" || fail "the resume with a damaged map differs"

@@ -65,13 +65,6 @@ bool is_deck_name(const std::string& path) {
 
 } // namespace
 
-CellGrid engine_grid(const Scene& s) {
-  double d_max = 0;
-  for (const SpeciesSpec& sp : s.species) d_max = std::max(d_max, sp.diameter);
-  return CellGrid(s.domain_lo, s.domain_hi,
-                  std::max(s.neighbor.cell_size, d_max + s.neighbor.skin));
-}
-
 LoadedState load_state(const std::string& input, const std::string& deck) {
   LoadedState out;
   try {

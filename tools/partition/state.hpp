@@ -4,6 +4,7 @@
 
 #include "segdem/parallel/decomposition.hpp"
 #include "segdem/scene.hpp"
+#include "segdem/simulation.hpp" // engine_grid: the cells the engine owns
 
 #include <cstdint>
 #include <stdexcept>
@@ -27,11 +28,6 @@ struct LoadedState {
   std::vector<Vec3> x;
   std::vector<double> radius;
 };
-
-// The grid the Simulation builds for `scene` (cells of edge >= max(neighbor.cell_size,
-// largest diameter + skin) tiling the domain): so the partitions compared here are of the
-// cells the engine actually owns.
-CellGrid engine_grid(const Scene& scene);
 
 // `input` is a deck (*.toml) whose [init] from names the state, or a state (.h5: final.h5, a
 // snapshot or a checkpoint). For a state, the deck is `deck` if not empty, else the resolved
