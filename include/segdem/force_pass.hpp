@@ -1,8 +1,9 @@
-// One force evaluation: every candidate pair is tested once; the touching ones are evaluated
-// once in canonical orientation, four at a time where the CPU allows it; every wall candidate
-// once; then each owned particle gathers its contributions in ascending partner id, then walls
-// in deck order, then gravity (design.md 2.3). Templated on the contact law, so the variant is
-// visited once per pass and Off parts cost nothing. No MPI.
+// One force evaluation, in pieces the Simulation puts together: every wall candidate is tested
+// and evaluated; the candidate pairs, block by block, are tested once, and the touching ones
+// evaluated once in canonical orientation, four at a time where the CPU allows it; after each
+// block its owned particles gather their contributions in ascending partner id, then walls in
+// deck order, then gravity (design.md 2.3). Templated on the contact law, so the variant is
+// visited once per call and Off parts cost nothing. No MPI.
 #pragma once
 
 #include "segdem/contact/kinematics.hpp"
