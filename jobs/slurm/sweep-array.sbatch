@@ -3,8 +3,8 @@
 #
 # sweep.csv (first line is the header; no blank lines; one row per case):
 #   case_id,overrides
-#   mus0.3_mur0.01,contact.mu_s=0.3;contact.mu_r=0.01
-#   mus0.5_mur0.01,contact.mu_s=0.5;contact.mu_r=0.01
+#   mus0.3_mur0.01,contact.mu_pp=0.3;contact.mu_pw=0.3;contact.rolling.coefficient_pp=0.01;contact.rolling.coefficient_pw=0.01
+#   mus0.5_mur0.01,contact.mu_pp=0.5;contact.mu_pw=0.5;contact.rolling.coefficient_pp=0.01;contact.rolling.coefficient_pw=0.01
 # "overrides" is a ';'-separated list of key=value, each passed on as `--set key=value`
 # (the whole field may be wrapped in double quotes, e.g. when a value holds a comma).
 # case_id names the output folder: letters, digits, '.', '_' and '-' only.

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace segdem::deck {
 
@@ -128,6 +129,15 @@ std::optional<std::string_view> closest(std::string_view word, Keys candidates) 
 
 std::string did_you_mean(std::string_view word, Keys candidates, std::string_view prefix,
                          char quote) {
+  // The paper's symbols, which a user sweeping its study reaches for first.
+  static constexpr std::pair<std::string_view, std::string_view> kPaperNames[] = {
+      {"contact.mu_s", "the sliding friction mu_s is contact.mu_pp and contact.mu_pw"},
+      {"contact.mu_r", "the rolling friction mu_r is contact.rolling.coefficient_pp and "
+                       "contact.rolling.coefficient_pw"},
+  };
+  const std::string full = std::string(prefix) + std::string(word);
+  for (const auto& [name, hint] : kPaperNames)
+    if (full == name) return " (" + std::string(hint) + ")";
   const std::optional<std::string_view> best = closest(word, candidates);
   if (!best) return {};
   return " (did you mean " + std::string(1, quote) + std::string(prefix) + std::string(*best) +

@@ -404,6 +404,22 @@ TEST(Overrides, ChangeTheValues) {
   EXPECT_EQ(s.feed.velocity, Vec3(0, 0, -1));
 }
 
+// The paper's symbols are not keys; the error names the keys they are (a closest-spelling guess
+// would send mu_r to mu_pp).
+TEST(Overrides, ThePapersFrictionSymbolsNameTheirKeys) {
+  const std::string r = deck_error(good("hopper.toml"), {"contact.mu_r=0.1"});
+  EXPECT_NE(r.find("unknown key 'contact.mu_r' (the rolling friction mu_r is "
+                   "contact.rolling.coefficient_pp and contact.rolling.coefficient_pw)"),
+            std::string::npos)
+      << r;
+  const std::string s = deck_error(good("hopper.toml"), {"contact.mu_s=0.3"});
+  EXPECT_NE(s.find("(the sliding friction mu_s is contact.mu_pp and contact.mu_pw)"),
+            std::string::npos)
+      << s;
+  const std::string typo = deck_error(good("hopper.toml"), {"contact.mu_p=0.3"});
+  EXPECT_NE(typo.find("(did you mean 'contact.mu_pp'?)"), std::string::npos) << typo;
+}
+
 TEST(Overrides, LaterOverridesWin) {
   const Scene s = read_deck(good("hopper.toml"), {"contact.mu_pp=0.4", "contact.mu_pp=0.7"});
   EXPECT_EQ(s.contact.mu_pp, 0.7);

@@ -43,3 +43,10 @@ add_test(NAME tools_partition
                  ${CMAKE_CURRENT_BINARY_DIR}/partition_tool)
 set_tests_properties(tools_partition PROPERTIES LABELS "tools" TIMEOUT 300
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+
+# Every sweep row documented in jobs/ is a case `segdem check` accepts.
+add_test(NAME tools_sweep_examples
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_examples.py
+                 $<TARGET_FILE:segdem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_sweep_examples PROPERTIES LABELS "tools" TIMEOUT 120
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
