@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <variant>
 
 namespace segdem {
 
@@ -71,26 +72,38 @@ double revolved_segment_clearance(const Vec3& origin, const Vec3& axis, double r
   return face;
 }
 
-} // namespace
-
-std::optional<WallContact> wall_contact(const WallShape& wall, const Vec3& x, double r) {
-  if (const auto* p = std::get_if<PlaneWall>(&wall)) return plane_contact(*p, x, r);
-  if (const auto* c = std::get_if<ConeWall>(&wall)) {
-    return revolved_segment_contact(c->bottom_center, c->axis, c->bottom_radius, c->top_radius,
-                                    c->height, x, r);
-  }
-  const auto& y = std::get<CylinderWall>(wall);
+// One overload per wall type: std::visit over them does not compile when a new type of
+// WallShape has none (instead of throwing bad_variant_access at run time).
+std::optional<WallContact> contact_of(const PlaneWall& p, const Vec3& x, double r) {
+  return plane_contact(p, x, r);
+}
+std::optional<WallContact> contact_of(const ConeWall& c, const Vec3& x, double r) {
+  return revolved_segment_contact(c.bottom_center, c.axis, c.bottom_radius, c.top_radius, c.height,
+                                  x, r);
+}
+std::optional<WallContact> contact_of(const CylinderWall& y, const Vec3& x, double r) {
   return revolved_segment_contact(y.bottom_center, y.axis, y.radius, y.radius, y.height, x, r);
 }
 
-double wall_clearance(const WallShape& wall, const Vec3& x) {
-  if (const auto* p = std::get_if<PlaneWall>(&wall)) return (x - p->point).dot(p->normal);
-  if (const auto* c = std::get_if<ConeWall>(&wall)) {
-    return revolved_segment_clearance(c->bottom_center, c->axis, c->bottom_radius, c->top_radius,
-                                      c->height, x);
-  }
-  const auto& y = std::get<CylinderWall>(wall);
+double clearance_of(const PlaneWall& p, const Vec3& x) {
+  return (x - p.point).dot(p.normal);
+}
+double clearance_of(const ConeWall& c, const Vec3& x) {
+  return revolved_segment_clearance(c.bottom_center, c.axis, c.bottom_radius, c.top_radius,
+                                    c.height, x);
+}
+double clearance_of(const CylinderWall& y, const Vec3& x) {
   return revolved_segment_clearance(y.bottom_center, y.axis, y.radius, y.radius, y.height, x);
+}
+
+} // namespace
+
+std::optional<WallContact> wall_contact(const WallShape& wall, const Vec3& x, double r) {
+  return std::visit([&](const auto& w) { return contact_of(w, x, r); }, wall);
+}
+
+double wall_clearance(const WallShape& wall, const Vec3& x) {
+  return std::visit([&](const auto& w) { return clearance_of(w, x); }, wall);
 }
 
 } // namespace segdem
