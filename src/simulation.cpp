@@ -384,7 +384,6 @@ void Simulation::compute_forces() {
         };
         touch_.pair.clear();
         touch_.slot.resize(pairs_.size());
-        store_.begin_pairs();
         // Candidates an insertion appended are outside the blocks' order: they go first.
         pairs_of(pairs_.by_lower_slot, pairs_.size());
         for_each_pair_block(pairs_, p_.n_owned, kBlock,

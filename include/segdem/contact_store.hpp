@@ -26,14 +26,13 @@ public:
   int width() const { return width_; }
 
   // --- the force pass ---------------------------------------------------------------------
-  // The pairs are found and evaluated in pieces (blocks of particles): begin_pairs(), then for
-  // each piece carry_pairs() for its new touching contacts [t0, t1) of `touching`, which gives
-  // each the history it had in the last pass (or from the last rebuild) and a contact that
-  // begins zeros, then end_pairs(): every candidate that no longer touches loses its history.
-  void begin_pairs() {}
+  // The pairs are found and evaluated in pieces (blocks of particles): for each piece,
+  // carry_pairs() for its new touching contacts [t0, t1) of `touching` gives each the history
+  // it had in the last pass (or from the last rebuild) and a contact that begins zeros; then
+  // end_pairs(): every candidate that no longer touches loses its history.
   void carry_pairs(const std::vector<std::int32_t>& touching, std::size_t t0, std::size_t t1);
   void end_pairs(const std::vector<std::int32_t>& touching);
-  // Between begin_pairs() and end_pairs(): the history of this pass, touching index t at
+  // Before end_pairs(): the history of this pass, touching index t at
   // [t * width(), + width()) (valid until the next carry_pairs()).
   double* pair_pass_history() { return pair_spare_.data(); }
   // Walls in one piece: the candidates touching in this pass, as for the pairs.

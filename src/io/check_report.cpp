@@ -305,24 +305,33 @@ std::vector<ContactType> contact_types(const Scene& s, const MaterialTable& m) {
 
 namespace {
 
+// The lowest point of a rim of radius r around `axis` at `centre`.
+double rim_bottom(const Vec3& centre, const Vec3& axis, double r) {
+  return centre.z() - r * std::sqrt(std::max(0.0, 1 - axis.z() * axis.z()));
+}
+
+// The lowest point a wall stops particles at, +inf for none; one case per wall type (a new
+// type without one does not compile).
+struct LowestPoint {
+  double operator()(const ConeWall& c) const {
+    return std::min(rim_bottom(c.bottom_center, c.axis, c.bottom_radius),
+                    rim_bottom(c.bottom_center + c.height * c.axis, c.axis, c.top_radius));
+  }
+  double operator()(const CylinderWall& c) const {
+    return std::min(rim_bottom(c.bottom_center, c.axis, c.radius),
+                    rim_bottom(c.bottom_center + c.height * c.axis, c.axis, c.radius));
+  }
+  double operator()(const PlaneWall& p) const { // a horizontal plane only
+    return std::abs(p.normal.z()) > 1 - 1e-9 ? p.point.z()
+                                             : std::numeric_limits<double>::infinity();
+  }
+};
+
 // The lowest point particles can fall to: the lowest rim of a cone or cylinder wall or a
 // horizontal plane wall, not below the domain; the domain floor when there is none.
 double floor_z(const Scene& s) {
   double z = std::numeric_limits<double>::infinity();
-  const auto rim = [](const Vec3& centre, const Vec3& axis, double r) {
-    return centre.z() - r * std::sqrt(std::max(0.0, 1 - axis.z() * axis.z()));
-  };
-  for (const WallSpec& w : s.walls) {
-    if (const auto* c = std::get_if<ConeWall>(&w.shape)) {
-      z = std::min({z, rim(c->bottom_center, c->axis, c->bottom_radius),
-                    rim(c->bottom_center + c->height * c->axis, c->axis, c->top_radius)});
-    } else if (const auto* c = std::get_if<CylinderWall>(&w.shape)) {
-      z = std::min({z, rim(c->bottom_center, c->axis, c->radius),
-                    rim(c->bottom_center + c->height * c->axis, c->axis, c->radius)});
-    } else if (const auto* p = std::get_if<PlaneWall>(&w.shape)) {
-      if (std::abs(p->normal.z()) > 1 - 1e-9) z = std::min(z, p->point.z());
-    }
-  }
+  for (const WallSpec& w : s.walls) z = std::min(z, std::visit(LowestPoint{}, w.shape));
   return std::isfinite(z) ? std::max(z, s.domain_lo.z()) : s.domain_lo.z();
 }
 
