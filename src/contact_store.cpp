@@ -162,10 +162,14 @@ void ContactStore::stash_records(const Particles& p, const std::vector<HistoryRe
     if (owner_slot[r] >= 0)
       stash_.records[static_cast<std::size_t>(fill[static_cast<std::size_t>(owner_slot[r])]++)] =
           records[r];
+  for (std::size_t i = 0; i < p.n_owned; ++i) // any file order: ascending partner, as attach needs
+    std::sort(stash_.records.begin() + stash_.offset[i],
+              stash_.records.begin() + stash_.offset[i + 1], record_less);
   stashed_ = true;
 }
 
-void ContactStore::attach(const Particles& p, const PairList& pairs, const WallList& walls) {
+void ContactStore::attach(const Particles& p, const PairList& pairs, const GatherList& gather,
+                          const WallList& walls) {
   const auto uw = static_cast<std::size_t>(width_);
   pair_slot_.assign(pairs.size(), -1);
   wall_slot_.assign(walls.size(), -1);
@@ -174,15 +178,28 @@ void ContactStore::attach(const Particles& p, const PairList& pairs, const WallL
   pair_hist_.clear();
   wall_hist_.clear();
   if (width_ > 0 && stashed_) {
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const auto ia = static_cast<std::size_t>(pairs.a[k]),
-                 ib = static_cast<std::size_t>(pairs.b[k]);
-      const HistoryRecord* rec =
-          ia < p.n_owned ? find(stash_, ia, p.id[ib], 0) : find(stash_, ib, p.id[ia], 0);
-      if (!rec) continue;
+    const auto take = [&](std::size_t k, const HistoryRecord& rec) {
       pair_slot_[k] = static_cast<std::int32_t>(pair_holders_.size());
       pair_holders_.push_back(static_cast<std::int32_t>(k));
-      pair_hist_.insert(pair_hist_.end(), rec->value, rec->value + uw);
+      pair_hist_.insert(pair_hist_.end(), rec.value, rec.value + uw);
+    };
+    // A pair's record comes from its `a` end when a is owned here, else from b. Each owned
+    // particle's candidates (gather order) and its records both run in ascending partner id
+    // (collect() writes them so, stash_records() sorts them), so one merge walk pairs them up.
+    for (std::size_t i = 0; i < p.n_owned; ++i) {
+      auto r = stash_.offset[i];
+      const auto r_end = stash_.offset[i + 1];
+      for (auto s = gather.offset[i]; s < gather.offset[i + 1] && r < r_end; ++s) {
+        const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
+        const auto k = static_cast<std::size_t>(GatherList::candidate_of(e));
+        const bool i_is_a = GatherList::is_a(e);
+        if (!i_is_a && static_cast<std::size_t>(pairs.a[k]) < p.n_owned) continue; // a's
+        const ParticleId partner = p.id[static_cast<std::size_t>(i_is_a ? pairs.b[k] : pairs.a[k])];
+        while (r < r_end && stash_.records[static_cast<std::size_t>(r)].partner < partner) ++r;
+        if (r < r_end && stash_.records[static_cast<std::size_t>(r)].partner == partner &&
+            stash_.records[static_cast<std::size_t>(r)].element == 0)
+          take(k, stash_.records[static_cast<std::size_t>(r)]);
+      }
     }
     for (std::size_t k = 0; k < walls.size(); ++k) {
       const HistoryRecord* rec = find(stash_, static_cast<std::size_t>(walls.particle[k]),

@@ -1,5 +1,6 @@
 // segdem: DEM of size segregation while filling a hopper. `segdem check DECK` validates a deck
 // and prints its derived numbers; `mpirun -n N segdem run DECK --out DIR` runs it.
+#include "segdem/app/allocator.hpp"
 #include "segdem/app/commands.hpp"
 #include "segdem/version.hpp"
 
@@ -8,6 +9,7 @@
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
+  segdem::keep_freed_memory(); // after MPI_Init, which may set the heap's thresholds itself
   CLI::App app{"segdem: DEM of size segregation while filling a hopper"};
   app.set_version_flag("--version",
                        std::string(segdem::kVersion) + " (git " + segdem::kGitSha + ")");

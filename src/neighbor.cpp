@@ -6,69 +6,171 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 namespace segdem {
 
 namespace {
 
-// Search bins for the pair list, separate from the ownership cells: bins as small as the
-// smallest pair cutoff, one CSR list per species, and a stencil per species pair just wide
-// enough for that pair's cutoff. In a 2 mm / 5 mm mixture a small particle then checks ~40
-// candidates instead of the ~340 in the 27 ownership cells around it.
-struct SpeciesBins {
-  Vec3 origin = Vec3::Zero();
-  double inv_edge = 1;
+// Search bins for the pair list, separate from the ownership cells: one grid per species with
+// an edge of that species' contact reach (2 r + skin), so that a particle checks few candidates of
+// each species (in a 2 mm / 5 mm mixture a small particle would check ~340 in the 27 ownership
+// cells around it). Each grid covers its species' bounding box, coarsened if that box is huge
+// (an outlier far from the rest): memory stays bounded by the particle count.
+struct SpeciesGrid {
+  double edge = 1, inv_edge = 1;
   std::array<int, 3> lo{}, dims{1, 1, 1};
-  int n_species = 0;
-  std::vector<std::array<int, 3>> bin; // bin coords of each particle
-  std::vector<std::int32_t> start;     // (species * n_bins + bin) -> first slot in `index`
-  std::vector<std::int32_t> index;     // particles grouped by (species, bin), ascending slot
-  std::vector<int> reach;              // bins to search, per (species_i, species_j)
+  std::vector<std::int32_t> start; // bin -> first position in `slot`; n_bins + 1
+  std::vector<std::int32_t> slot;  // the species' particles grouped by bin, ascending slot
+  // Position, radius and allowance of the particle at each position of `slot`: a row of bins
+  // is then one contiguous run to test, read in order.
+  std::vector<double> px, py, pz, pr, pa;
 
-  SpeciesBins(const Particles& p, int n_sp, double skin) : n_species(n_sp) {
-    std::vector<double> r(static_cast<std::size_t>(n_sp), 0.0);
-    for (std::size_t i = 0; i < p.size(); ++i)
-      r[p.species[i]] = std::max(r[p.species[i]], p.radius[i]);
-    double r_min = std::numeric_limits<double>::infinity();
-    for (double v : r)
-      if (v > 0) r_min = std::min(r_min, v);
-    if (!std::isfinite(r_min)) r_min = 1;
-    const double edge = 2 * r_min + skin;
-    inv_edge = 1.0 / edge;
-    reach.resize(static_cast<std::size_t>(n_sp * n_sp));
-    for (int a = 0; a < n_sp; ++a)
-      for (int b = 0; b < n_sp; ++b)
-        reach[a * n_sp + b] = static_cast<int>(std::ceil((r[a] + r[b] + skin) * inv_edge));
-    const std::size_t n = p.size();
-    bin.resize(n);
-    std::array<int, 3> hi{};
-    lo.fill(std::numeric_limits<int>::max());
-    hi.fill(std::numeric_limits<int>::min());
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int d = 0; d < 3; ++d) {
-        bin[i][d] = static_cast<int>(std::floor(p.x[i][d] * inv_edge));
-        lo[d] = std::min(lo[d], bin[i][d]);
-        hi[d] = std::max(hi[d], bin[i][d]);
-      }
-    }
-    if (n == 0) lo = hi = {0, 0, 0};
-    for (int d = 0; d < 3; ++d) dims[d] = hi[d] - lo[d] + 1;
-    const std::size_t n_bins = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
-    start.assign(n_bins * n_sp + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) ++start[key(p.species[i], bin[i]) + 1];
-    for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
-    index.resize(n);
-    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      index[fill[key(p.species[i], bin[i])]++] = static_cast<std::int32_t>(i);
+  std::array<int, 3> coords(const Vec3& x) const {
+    std::array<int, 3> c{};
+    for (int d = 0; d < 3; ++d) c[d] = static_cast<int>(std::floor(x[d] * inv_edge));
+    return c;
   }
-  std::size_t key(int species, const std::array<int, 3>& c) const {
-    const std::size_t n_bins = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
-    return species * n_bins +
-           (static_cast<std::size_t>(c[2] - lo[2]) * dims[1] + (c[1] - lo[1])) * dims[0] +
-           (c[0] - lo[0]);
+  std::size_t bin(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z - lo[2]) * dims[1] + static_cast<std::size_t>(y - lo[1])) *
+               dims[0] +
+           static_cast<std::size_t>(x - lo[0]);
+  }
+  // Distance from coordinate v to bin b's extent along one axis, a little under the exact
+  // value so rounding never drops a bin.
+  double gap(double v, int b) const {
+    const double g = std::max(b * edge - v, v - (b + 1) * edge);
+    return std::max(0.0, g - 1e-9 * edge);
   }
 };
+
+// The particles of each species binned on its own grid; for each particle its bin coordinates in
+// its species' grid and its position in that grid's `slot` list.
+struct SearchBins {
+  std::vector<SpeciesGrid> grid;
+  std::vector<std::array<int, 3>> cell;
+  std::vector<std::int32_t> where;
+
+  SearchBins(const Particles& p, const std::vector<double>& allow, const std::vector<double>& r_sp,
+             double skin) {
+    const std::size_t n = p.size(), n_sp = r_sp.size();
+    grid.resize(n_sp);
+    cell.resize(n);
+    where.resize(n);
+    std::vector<std::size_t> count(n_sp, 0);
+    std::vector<Vec3> box_lo(n_sp, Vec3::Constant(std::numeric_limits<double>::infinity()));
+    std::vector<Vec3> box_hi(n_sp, -box_lo[0]);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto s = static_cast<std::size_t>(p.species[i]);
+      ++count[s];
+      box_lo[s] = box_lo[s].cwiseMin(p.x[i]);
+      box_hi[s] = box_hi[s].cwiseMax(p.x[i]);
+    }
+    for (std::size_t s = 0; s < n_sp; ++s) {
+      SpeciesGrid& g = grid[s];
+      if (count[s] == 0) continue;
+      // At most ~8 bins per particle of the species (plus a floor for tiny counts).
+      const double max_bins = 8.0 * static_cast<double>(count[s]) + 4096;
+      g.edge = 2 * r_sp[s] + skin;
+      for (;;) {
+        g.inv_edge = 1.0 / g.edge;
+        double n_bins = 1;
+        for (int d = 0; d < 3; ++d) {
+          g.lo[d] = static_cast<int>(std::floor(box_lo[s][d] * g.inv_edge));
+          g.dims[d] = static_cast<int>(std::floor(box_hi[s][d] * g.inv_edge)) - g.lo[d] + 1;
+          n_bins *= g.dims[d];
+        }
+        if (n_bins <= max_bins) break;
+        g.edge *= 2;
+      }
+      g.start.assign(static_cast<std::size_t>(g.dims[0]) * g.dims[1] * g.dims[2] + 1, 0);
+    }
+    std::vector<std::size_t> bin_of(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      SpeciesGrid& g = grid[static_cast<std::size_t>(p.species[i])];
+      cell[i] = g.coords(p.x[i]);
+      bin_of[i] = g.bin(cell[i][0], cell[i][1], cell[i][2]);
+      ++g.start[bin_of[i] + 1];
+    }
+    for (SpeciesGrid& g : grid) {
+      for (std::size_t k = 1; k < g.start.size(); ++k) g.start[k] += g.start[k - 1];
+      const std::size_t m = g.start.empty() ? 0 : static_cast<std::size_t>(g.start.back());
+      for (auto* v : {&g.px, &g.py, &g.pz, &g.pr, &g.pa}) v->resize(m);
+      g.slot.resize(m);
+    }
+    std::vector<std::vector<std::int32_t>> fill(n_sp);
+    for (std::size_t s = 0; s < n_sp; ++s)
+      if (!grid[s].start.empty()) fill[s].assign(grid[s].start.begin(), grid[s].start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto s = static_cast<std::size_t>(p.species[i]);
+      where[i] = fill[s][bin_of[i]]++;
+      SpeciesGrid& g = grid[s];
+      const auto q = static_cast<std::size_t>(where[i]);
+      g.slot[q] = static_cast<std::int32_t>(i);
+      g.px[q] = p.x[i][0];
+      g.py[q] = p.x[i][1];
+      g.pz[q] = p.x[i][2];
+      g.pr[q] = p.radius[i];
+      g.pa[q] = allow[i];
+    }
+  }
+};
+
+// Whether particles at distance (dx, dy, dz) are closer than `cut` (the pair list's test; the
+// unit test's brute force uses the same expression).
+inline bool within(double dx, double dy, double dz, double cut) {
+  return dx * dx + dy * dy + dz * dz < cut * cut;
+}
+
+// Calls visit(q) for the positions q in g.slot of the particles closer to the particle at x
+// (radius r, allowance a) than r + r_q + a + a_q, among the bins that come within `reach` of
+// x: the rows of bins along x clipped to that sphere. With `half`, only the bins from the
+// centre bin `c` on in (z, y, x) order, and in that bin only positions after `after`.
+template <class Visit>
+void for_each_near(const SpeciesGrid& g, const Vec3& x, double r, double a, double reach, bool half,
+                   const std::array<int, 3>& c, std::int32_t after, Visit visit) {
+  if (g.slot.empty()) return;
+  const double r2 = reach * reach;
+  std::array<int, 3> from{}, to{};
+  for (int d = 0; d < 3; ++d) {
+    from[d] = std::max(static_cast<int>(std::floor((x[d] - reach) * g.inv_edge - 1e-9)), g.lo[d]);
+    to[d] = std::min(static_cast<int>(std::floor((x[d] + reach) * g.inv_edge + 1e-9)),
+                     g.lo[d] + g.dims[d] - 1);
+  }
+  if (half) from[2] = std::max(from[2], c[2]);
+  constexpr std::int32_t kChunk = 64;
+  std::array<std::int32_t, kChunk> hit{};
+  for (int z = from[2]; z <= to[2]; ++z) {
+    const double gz = g.gap(x[2], z), rz = r2 - gz * gz;
+    if (rz < 0) continue;
+    const int y0 = half && z == c[2] ? std::max(from[1], c[1]) : from[1];
+    for (int y = y0; y <= to[1]; ++y) {
+      const double gy = g.gap(x[1], y), ry = rz - gy * gy;
+      if (ry < 0) continue;
+      const double w = std::sqrt(ry);
+      int x0 = std::max(static_cast<int>(std::floor((x[0] - w) * g.inv_edge - 1e-9)), from[0]);
+      const int x1 = std::min(static_cast<int>(std::floor((x[0] + w) * g.inv_edge + 1e-9)), to[0]);
+      const bool centre_row = half && z == c[2] && y == c[1];
+      if (centre_row) x0 = std::max(x0, c[0]);
+      if (x0 > x1) continue;
+      std::int32_t q = g.start[g.bin(x0, y, z)];
+      const std::int32_t q_end = g.start[g.bin(x1, y, z) + 1];
+      if (centre_row && x0 == c[0]) q = after + 1;
+      // The distance test without a branch, in chunks: the hits are few and unpredictable.
+      while (q < q_end) {
+        const std::int32_t q1 = std::min(q_end, q + kChunk);
+        std::int32_t n_hit = 0;
+        for (; q < q1; ++q) {
+          const auto u = static_cast<std::size_t>(q);
+          const double cut = r + g.pr[u] + a + g.pa[u];
+          hit[static_cast<std::size_t>(n_hit)] = q;
+          n_hit += within(g.px[u] - x[0], g.py[u] - x[1], g.pz[u] - x[2], cut);
+        }
+        for (std::int32_t h = 0; h < n_hit; ++h) visit(hit[static_cast<std::size_t>(h)]);
+      }
+    }
+  }
+}
 
 // Interleaves the bits of three cell coordinates (21 bits each): the Z-order index.
 std::uint64_t morton_index(const std::array<int, 3>& c) {
@@ -125,55 +227,58 @@ double AllowanceRule::max_cap(double r_min) const {
 
 void build_pair_list(const Particles& p, const std::vector<double>& allow, double base,
                      int n_species, PairList& pairs) {
-  const SpeciesBins bins(p, n_species, 2 * base);
-  std::vector<double> r_sp(static_cast<std::size_t>(n_species), 0.0);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    r_sp[static_cast<std::size_t>(p.species[i])] =
-        std::max(r_sp[static_cast<std::size_t>(p.species[i])], p.radius[i]);
-  // Owned particles search, and ghosts whose allowance is above the base (a fast ghost finds
-  // its slow owned partners, which search only as far as their own allowance needs).
-  const auto searches = [&](std::size_t k) { return k < p.n_owned || allow[k] > base; };
-  // Which side of a pair lists it, so that it is listed once: the larger allowance (its search
-  // reaches the other), then the owned side, then the lower id.
-  const auto takes = [&](std::size_t i, std::size_t j) {
-    if (!searches(j)) return true;
-    if (allow[i] != allow[j]) return allow[i] > allow[j];
-    const bool io = i < p.n_owned, jo = j < p.n_owned;
-    if (io != jo) return io;
-    return p.id[i] < p.id[j];
+  const auto n_sp = static_cast<std::size_t>(n_species);
+  std::vector<double> r_sp(n_sp, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (allow[i] < base) throw std::logic_error("build_pair_list: an allowance below the base");
+    r_sp[p.species[i]] = std::max(r_sp[p.species[i]], p.radius[i]);
+  }
+  const SearchBins bins(p, allow, r_sp, 2 * base);
+  // Which side lists a pair, so that each is listed once and most are searched from one side
+  // only: the larger allowance (its search reaches the other); at equal allowances the species
+  // of larger radius (it searches the finer grid of the smaller, with fewer bins per row); in one
+  // species the lower (bin z, y, x, position) - a half stencil for the still particles.
+  const auto outranks = [&](std::size_t si, std::size_t sj) {
+    return r_sp[si] != r_sp[sj] ? r_sp[si] > r_sp[sj] : si > sj;
+  };
+  const auto before = [&](std::size_t i, std::size_t j) {
+    const auto &ci = bins.cell[i], &cj = bins.cell[j];
+    if (ci[2] != cj[2]) return ci[2] < cj[2];
+    if (ci[1] != cj[1]) return ci[1] < cj[1];
+    if (ci[0] != cj[0]) return ci[0] < cj[0];
+    return bins.where[i] < bins.where[j];
   };
   std::vector<std::int32_t> a, b;
   const std::size_t expect = pairs.a.capacity() + 64; // like the last list (clear() keeps it)
   a.reserve(expect);
   b.reserve(expect);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!searches(i)) continue;
-    const auto& c = bins.bin[i];
-    for (int sj = 0; sj < n_species; ++sj) {
-      if (r_sp[static_cast<std::size_t>(sj)] == 0) continue; // no particle of that species
-      const int s = static_cast<int>(std::ceil(
-          (p.radius[i] + r_sp[static_cast<std::size_t>(sj)] + 2 * allow[i]) * bins.inv_edge));
-      std::array<int, 3> from{}, to{};
-      for (int d = 0; d < 3; ++d) {
-        from[d] = std::max(c[d] - s, bins.lo[d]);
-        to[d] = std::min(c[d] + s, bins.lo[d] + bins.dims[d] - 1);
-      }
-      for (int z = from[2]; z <= to[2]; ++z)
-        for (int y = from[1]; y <= to[1]; ++y) {
-          // One row of bins along x is contiguous in the CSR.
-          const std::size_t k0 = bins.key(sj, {from[0], y, z}), k1 = bins.key(sj, {to[0], y, z});
-          for (auto q = bins.start[k0]; q < bins.start[k1 + 1]; ++q) {
-            const auto ju = static_cast<std::size_t>(bins.index[q]);
-            if (ju == i) continue;
-            if (i >= p.n_owned && ju >= p.n_owned) continue; // neither owned here
-            if (!takes(i, ju)) continue;
-            const double cut = p.radius[i] + p.radius[ju] + allow[i] + allow[ju];
-            if ((p.x[i] - p.x[ju]).squaredNorm() >= cut * cut) continue;
-            const bool i_first = p.id[i] < p.id[ju];
-            a.push_back(i_first ? static_cast<std::int32_t>(i) : bins.index[q]);
-            b.push_back(i_first ? bins.index[q] : static_cast<std::int32_t>(i));
-          }
+    const bool ghost = i >= p.n_owned, fast = allow[i] > base;
+    const auto si = static_cast<std::size_t>(p.species[i]);
+    for (std::size_t sj = 0; sj < n_sp; ++sj) {
+      const SpeciesGrid& g = bins.grid[sj];
+      const bool same = sj == si;
+      // A still particle leaves the species that outrank its own to them.
+      if (!fast && !same && outranks(sj, si)) continue;
+      const bool half = !fast && same;
+      const double reach = p.radius[i] + r_sp[sj] + 2 * allow[i];
+      const auto visit = [&](std::int32_t q) {
+        const std::int32_t jq = g.slot[static_cast<std::size_t>(q)];
+        const auto j = static_cast<std::size_t>(jq);
+        if (ghost && j >= p.n_owned) return; // neither owned here
+        if (allow[j] != allow[i]) {
+          if (allow[j] > allow[i]) return; // j lists it
+        } else if (!same) {
+          if (!outranks(si, sj)) return;
+        } else if (j == i || (fast && !before(i, j))) {
+          return;
         }
+        const bool i_first = p.id[i] < p.id[j];
+        a.push_back(i_first ? static_cast<std::int32_t>(i) : jq);
+        b.push_back(i_first ? jq : static_cast<std::int32_t>(i));
+      };
+      for_each_near(g, p.x[i], p.radius[i], allow[i], reach, half, bins.cell[i], bins.where[i],
+                    visit);
     }
   }
   // Ascending lower slot (a counting sort; within a slot, the order of the search).
@@ -312,14 +417,38 @@ void build_gather_list(const Particles& p, const PairList& pairs, GatherList& ga
   for_each_end(pairs, n, 0, pairs.size(),
                [&](std::size_t i, std::int32_t) { ++gather.offset[i + 1]; });
   for (std::size_t i = 0; i < n; ++i) gather.offset[i + 1] += gather.offset[i];
-  gather.entry.resize(static_cast<std::size_t>(gather.offset.back()));
+  // Each entry with its partner's id beside it, so the sort compares without looking it up.
+  struct Keyed {
+    ParticleId partner;
+    std::int32_t entry;
+  };
+  std::vector<Keyed> keyed(static_cast<std::size_t>(gather.offset.back()));
   std::vector<std::int32_t> fill(gather.offset.begin(), gather.offset.end() - 1);
-  for_each_end(pairs, n, 0, pairs.size(), [&](std::size_t i, std::int32_t e) {
-    gather.entry[static_cast<std::size_t>(fill[i]++)] = e;
-  });
-  for (std::size_t i = 0; i < n; ++i)
-    sort_by_partner(p, pairs, gather.entry.data() + gather.offset[i],
-                    gather.entry.data() + gather.offset[i + 1]);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
+    const auto e = static_cast<std::int32_t>(2 * k);
+    if (ia < n) keyed[static_cast<std::size_t>(fill[ia]++)] = {p.id[ib], e + 1};
+    if (ib < n) keyed[static_cast<std::size_t>(fill[ib]++)] = {p.id[ia], e};
+  }
+  gather.entry.resize(keyed.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    Keyed* lo = keyed.data() + gather.offset[i];
+    Keyed* hi = keyed.data() + gather.offset[i + 1];
+    std::int32_t* out = gather.entry.data() + gather.offset[i];
+    const auto m = hi - lo;
+    if (m > 32) { // a fast particle's long list
+      std::sort(lo, hi, [](const Keyed& l, const Keyed& r) { return l.partner < r.partner; });
+      for (std::ptrdiff_t q = 0; q < m; ++q) out[q] = lo[q].entry;
+      continue;
+    }
+    // A handful each: every entry goes to its rank among the (distinct) partner ids, counted
+    // without a branch (an insertion sort mispredicted on every other comparison).
+    for (std::ptrdiff_t q = 0; q < m; ++q) {
+      std::ptrdiff_t rank = 0;
+      for (std::ptrdiff_t r = 0; r < m; ++r) rank += lo[r].partner < lo[q].partner;
+      out[rank] = lo[q].entry;
+    }
+  }
 }
 
 void extend_gather_list(const Particles& p, const PairList& pairs, std::size_t first_new,

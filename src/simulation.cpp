@@ -325,7 +325,7 @@ void Simulation::rebuild() {
   build_pair_list(p_, allow_, allowance_.half_skin, materials_.n_species(), pairs_);
   build_wall_list(p_, scene_.walls, allow_, walls_);
   build_gather_list(p_, pairs_, gather_);
-  store_.attach(p_, pairs_, walls_);
+  store_.attach(p_, pairs_, gather_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
 }

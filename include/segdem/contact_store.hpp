@@ -46,13 +46,16 @@ public:
   // the next attach() keeps the first). Call before the particle slots change.
   void stash(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
              const GatherList& gather, const WallList& walls);
-  // The stashed records, aligned with the owned slots; migration and sorting move them along.
+  // The stashed records, aligned with the owned slots, each particle's pair records in ascending
+  // partner id (attach() relies on it); migration and sorting move them along in that order.
   ParticleRecords& stashed() { return stash_; }
   // Replaces the stash by checkpoint records (any order; those not owned here are dropped).
   void stash_records(const Particles& p, const std::vector<HistoryRecord>& records);
   // Gives the new candidate lists of a rebuild the stashed history by partner id and empties
   // the stash. Candidates without a record start from zero.
-  void attach(const Particles& p, const PairList& pairs, const WallList& walls);
+  // `gather` is the gather list of the new `pairs`.
+  void attach(const Particles& p, const PairList& pairs, const GatherList& gather,
+              const WallList& walls);
   // New candidates appended to the lists (incremental insertion): they start without history.
   void grow(std::size_t n_pairs, std::size_t n_walls) {
     pair_slot_.resize(n_pairs, -1);

@@ -12,3 +12,4 @@ segdem_sim_test(test_law_lanes test_law_lanes.cpp)
 segdem_sim_test(test_initial_forces test_initial_forces.cpp)
 # Partitioning library (no MPI).
 segdem_unit_test(test_partition test_partition.cpp)
+segdem_unit_test(test_pair_list test_pair_list.cpp)

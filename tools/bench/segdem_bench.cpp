@@ -5,6 +5,7 @@
 //
 //   mpirun -n N segdem-bench DECK [--settle-steps S] [--steps M] [--set key=value ...]
 //                                 [--json FILE]
+#include "segdem/app/allocator.hpp"
 #include "segdem/io/deck.hpp"
 #include "segdem/simulation.hpp"
 
@@ -166,6 +167,7 @@ std::string json(const Figures& f) {
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
+  segdem::keep_freed_memory(); // after MPI_Init, which may set the heap's thresholds itself
   CLI::App app{"segdem-bench: time a deck after filling or settling it"};
   std::string deck, json_path;
   std::vector<std::string> sets;
