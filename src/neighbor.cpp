@@ -13,10 +13,13 @@ namespace segdem {
 namespace {
 
 // Search bins for the pair list, separate from the ownership cells: one grid per species with
-// an edge of that species' contact reach (2 r + skin), so that a particle checks few candidates of
-// each species (in a 2 mm / 5 mm mixture a small particle would check ~340 in the 27 ownership
-// cells around it). Each grid covers its species' bounding box, coarsened if that box is huge
-// (an outlier far from the rest): memory stays bounded by the particle count.
+// an edge of twice that species' contact reach, 2 (2 r + skin), so that a particle checks few
+// candidates of each species (in a 2 mm / 5 mm mixture a small particle would check ~340 in the
+// 27 ownership cells around it). Twice the reach, not once: the rows a search visits cost more
+// than the extra (branch-free) distance tests, and the bin table stays in cache (on the 30k
+// stream bench the search took 0.8 s with bins of one reach, 0.5 s with two, 0.5 s with three).
+// Each grid covers its species' bounding box, coarsened if that box is huge (an outlier far
+// from the rest): memory stays bounded by the particle count.
 struct SpeciesGrid {
   double edge = 1, inv_edge = 1;
   std::array<int, 3> lo{}, dims{1, 1, 1};
@@ -69,11 +72,21 @@ struct SearchBins {
     for (std::size_t s = 0; s < n_sp; ++s) {
       SpeciesGrid& g = grid[s];
       if (count[s] == 0) continue;
-      // At most ~8 bins per particle of the species (plus a floor for tiny counts).
-      const double max_bins = 8.0 * static_cast<double>(count[s]) + 4096;
-      g.edge = 2 * r_sp[s] + skin;
+      // At most 32 bins per particle of the species plus 2^20 (4 MB of `start`): a bed with a
+      // stream over it in a tall domain (~3 per particle) keeps its bins; only a far
+      // outlier makes the grid coarser (in steps of 1.25, so a bed's bins grow by 2x in volume).
+      const double max_bins = 32.0 * static_cast<double>(count[s]) + (1 << 20);
+      g.edge = 2 * (2 * r_sp[s] + skin);
+      if (!box_lo[s].allFinite() || !box_hi[s].allFinite())
+        throw std::logic_error("build_pair_list: a particle position is not finite");
+      const double extent =
+          std::max(box_lo[s].cwiseAbs().maxCoeff(), box_hi[s].cwiseAbs().maxCoeff());
       for (;;) {
         g.inv_edge = 1.0 / g.edge;
+        if (extent * g.inv_edge > 1e9) { // bin coordinates must fit an int
+          g.edge *= 1.25;
+          continue;
+        }
         double n_bins = 1;
         for (int d = 0; d < 3; ++d) {
           g.lo[d] = static_cast<int>(std::floor(box_lo[s][d] * g.inv_edge));
@@ -81,7 +94,7 @@ struct SearchBins {
           n_bins *= g.dims[d];
         }
         if (n_bins <= max_bins) break;
-        g.edge *= 2;
+        g.edge *= 1.25;
       }
       g.start.assign(static_cast<std::size_t>(g.dims[0]) * g.dims[1] * g.dims[2] + 1, 0);
     }
@@ -139,7 +152,7 @@ void for_each_near(const SpeciesGrid& g, const Vec3& x, double r, double a, doub
   }
   if (half) from[2] = std::max(from[2], c[2]);
   constexpr std::int32_t kChunk = 64;
-  std::array<std::int32_t, kChunk> hit{};
+  std::array<std::int32_t, kChunk> hit; // written before read
   for (int z = from[2]; z <= to[2]; ++z) {
     const double gz = g.gap(x[2], z), rz = r2 - gz * gz;
     if (rz < 0) continue;
@@ -443,11 +456,16 @@ void build_gather_list(const Particles& p, const PairList& pairs, GatherList& ga
     }
     // A handful each: every entry goes to its rank among the (distinct) partner ids, counted
     // without a branch (an insertion sort mispredicted on every other comparison).
+    std::uint64_t placed = 0;
     for (std::ptrdiff_t q = 0; q < m; ++q) {
       std::ptrdiff_t rank = 0;
       for (std::ptrdiff_t r = 0; r < m; ++r) rank += lo[r].partner < lo[q].partner;
       out[rank] = lo[q].entry;
+      placed |= std::uint64_t{1} << rank;
     }
+    // A partner listed twice would leave a place unwritten (and a force silently wrong).
+    if (placed != (std::uint64_t{1} << m) - 1)
+      throw std::logic_error("build_gather_list: a particle has the same partner twice");
   }
 }
 

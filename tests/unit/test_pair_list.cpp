@@ -1,7 +1,8 @@
 // The candidate pair list of a rebuild against a brute-force search over every pair: exactly
 // the pairs closer than r_a + r_b + a_a + a_b with at least one owned member, each listed once,
 // oriented by id, in ascending lower slot; for mixtures, mixed allowances (a falling stream over
-// a still bed), ghosts, and particles far outside the rest.
+// a still bed), ghosts, ties between species and allowances, lattice positions on bin
+// boundaries, and particles far outside the rest.
 #include "segdem/neighbor.hpp"
 
 #include <algorithm>
@@ -113,6 +114,28 @@ TEST(PairList, ThreeSpeciesAndEqualFastAllowances) {
   // Several fast particles share one allowance (the tie is broken consistently, each pair once).
   Bed s = random_scene(2000, 1500, {0.0005, 0.001, 0.002}, 0.03, 0.0002, 0.0, 4);
   for (std::size_t i = 0; i < s.allow.size(); i += 3) s.allow[i] = 0.0009;
+  expect_matches_brute_force(s);
+}
+
+TEST(PairList, LatticeOnBinBoundariesWithTiesAndAnAbsentSpecies) {
+  // Two species of equal radius (the tie between species falls to the index) and a third with
+  // no particle; a lattice of a quarter of the bin edge (2 (2 r + skin)) from a negative origin,
+  // so every fourth particle sits on a bin boundary; every fifth particle fast, all with one
+  // allowance (a stream inserted at one speed), across both species.
+  const double r = 0.001, base = 0.00025, edge = 2 * (2 * r + 2 * base);
+  Bed s;
+  s.base = base;
+  s.n_species = 3;
+  std::int64_t id = 1000;
+  for (int z = 0; z < 12; ++z)
+    for (int y = 0; y < 12; ++y)
+      for (int x = 0; x < 12; ++x) {
+        const Vec3 pos = Vec3(x, y, z) * (0.25 * edge) - Vec3::Constant(10 * edge);
+        const auto sp = static_cast<SpeciesIndex>((x + y + z) % 2);
+        s.p.push_back(id--, sp, r, 1.0, pos, Vec3::Zero(), Vec3::Zero());
+        s.allow.push_back(s.allow.size() % 5 == 0 ? 3 * base : base);
+      }
+  s.p.n_owned = s.p.size() - 200; // the last 200 are ghosts
   expect_matches_brute_force(s);
 }
 
