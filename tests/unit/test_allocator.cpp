@@ -13,6 +13,10 @@
 #include <malloc.h>
 
 TEST(Allocator, RebuildSizedBlocksComeFromTheHeapAndStayAfterFree) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer replaces malloc: glibc's thresholds do not apply (the "
+                  "Release build of tools/test runs this test)";
+#endif
   segdem::keep_freed_memory();
   constexpr std::size_t kBlock = 16u << 20; // the history records of ~200k contacts
   const struct mallinfo2 before = mallinfo2();
