@@ -111,7 +111,9 @@ Output run(const AnyContactLaw& law, const MaterialTable& m, const Batch& in, do
 }
 
 bool same(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  // (memcmp on the null data() of an empty vector is undefined, which UBSan reports)
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 TEST(LawLanes, ScalarAndSimd4PassesAgreeBitwise) {
