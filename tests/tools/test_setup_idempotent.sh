@@ -107,7 +107,7 @@ else
 fi
 grep -qx "DEBIAN_FRONTEND=noninteractive" "$state/apt.log" && pass "apt-get is non-interactive" ||
   fail "DEBIAN_FRONTEND=noninteractive not set for apt-get"
-if [[ "$(sed -n 1p "$state/cmake.log")" == "cmake -S $repo -B $repo/build -DCMAKE_BUILD_TYPE=Release" &&
+if [[ "$(sed -n 1p "$state/cmake.log")" == "cmake -S $repo -B $repo/build -DCMAKE_BUILD_TYPE=Release -DSEGDEM_SANITIZE=OFF" &&
   "$(sed -n 2p "$state/cmake.log")" == "cmake --build $repo/build -j$jobs_default" ]]; then
   pass "configures and builds $repo/build from another cwd with -j$jobs_default"
 else
@@ -129,11 +129,20 @@ echo build-essential >"$state/installed"
 run_setup FAKE_UID=0 SEGDEM_JOBS=5 -- --no-install --build-dir rel-build
 [[ "$(rc)" == 0 ]] && pass "--no-install exits 0" || fail "--no-install exited $(rc)"
 [[ ! -s "$state/apt.log" ]] && pass "--no-install calls no apt-get" || fail "--no-install called apt-get"
-if [[ "$(sed -n 1p "$state/cmake.log")" == "cmake -S $repo -B $work/rel-build -DCMAKE_BUILD_TYPE=Release" &&
+if [[ "$(sed -n 1p "$state/cmake.log")" == "cmake -S $repo -B $work/rel-build -DCMAKE_BUILD_TYPE=Release -DSEGDEM_SANITIZE=OFF" &&
   "$(sed -n 2p "$state/cmake.log")" == "cmake --build $work/rel-build -j5" ]]; then
   pass "--build-dir (relative to cwd) and SEGDEM_JOBS=5 are honoured"
 else
   fail "unexpected cmake calls:"; cat "$state/cmake.log" >&2
+fi
+
+# 3b. --sanitize: the ASan + UBSan configuration (-O1 -g), in the directory given.
+run_setup FAKE_UID=0 -- --no-install --sanitize --build-dir asan-build
+[[ "$(rc)" == 0 ]] && pass "--sanitize exits 0" || fail "--sanitize exited $(rc)"
+if [[ "$(sed -n 1p "$state/cmake.log")" == "cmake -S $repo -B $work/asan-build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DSEGDEM_SANITIZE=ON" ]]; then
+  pass "--sanitize configures the sanitizer build"
+else
+  fail "unexpected cmake calls for --sanitize:"; cat "$state/cmake.log" >&2
 fi
 
 # 4. Not root, sudo available: goes through sudo.
