@@ -129,8 +129,8 @@ struct SearchBins {
   }
 };
 
-// Whether particles at distance (dx, dy, dz) are closer than `cut` (the pair list's test; the
-// unit test's brute force uses the same expression).
+// Whether particles at distance (dx, dy, dz) are closer than `cut` (the pair list's test; a pair
+// within rounding of its cut may go either way, which the unit test's brute force allows).
 inline bool within(double dx, double dy, double dz, double cut) {
   return dx * dx + dy * dy + dz * dz < cut * cut;
 }
@@ -437,12 +437,9 @@ void build_gather_list(const Particles& p, const PairList& pairs, GatherList& ga
   };
   std::vector<Keyed> keyed(static_cast<std::size_t>(gather.offset.back()));
   std::vector<std::int32_t> fill(gather.offset.begin(), gather.offset.end() - 1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto ia = static_cast<std::size_t>(pairs.a[k]), ib = static_cast<std::size_t>(pairs.b[k]);
-    const auto e = static_cast<std::int32_t>(2 * k);
-    if (ia < n) keyed[static_cast<std::size_t>(fill[ia]++)] = {p.id[ib], e + 1};
-    if (ib < n) keyed[static_cast<std::size_t>(fill[ib]++)] = {p.id[ia], e};
-  }
+  for_each_end(pairs, n, 0, pairs.size(), [&](std::size_t i, std::int32_t e) {
+    keyed[static_cast<std::size_t>(fill[i]++)] = {partner_id(p, pairs, e), e};
+  });
   gather.entry.resize(keyed.size());
   for (std::size_t i = 0; i < n; ++i) {
     Keyed* lo = keyed.data() + gather.offset[i];
