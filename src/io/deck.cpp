@@ -350,6 +350,14 @@ Scene parse_deck(const std::string& text, const std::string& name,
   return scene;
 }
 
+Scene parse_stored_deck(const std::string& text, const std::string& name) {
+  toml::table root = parse_toml(text, name);
+  root.erase("init");
+  std::ostringstream without_init;
+  without_init << root;
+  return parse_deck(without_init.str(), name);
+}
+
 Scene read_deck(const std::string& path, const std::vector<std::string>& overrides) {
   return parse_deck(read_text(path), path, overrides);
 }

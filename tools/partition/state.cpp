@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace segdem::partition_tool {
 
@@ -30,19 +29,6 @@ std::string read_text(const std::string& path) {
   s << in.rdbuf();
   if (!in) throw InputError("'" + path + "': cannot read the deck");
   return s.str();
-}
-
-// The deck text with any [init] table removed: the state analysed is given explicitly.
-std::string without_init(const std::string& text, const std::string& name) {
-  try {
-    toml::table t = toml::parse(text, name);
-    t.erase("init");
-    std::ostringstream s;
-    s << t;
-    return s.str();
-  } catch (const toml::parse_error& e) {
-    throw InputError("'" + name + "': the deck does not parse: " + std::string(e.description()));
-  }
 }
 
 // The resolved deck a snapshot or checkpoint stores.
@@ -87,7 +73,7 @@ LoadedState load_state(const std::string& input, const std::string& deck) {
       const std::string text = deck.empty() ? stored_deck(input) : read_text(deck);
       out.deck_source = deck.empty() ? "'" + input + "' (stored deck)" : deck;
       const std::string name = deck.empty() ? input + " (stored deck)" : deck;
-      out.scene = parse_deck(without_init(text, name), name);
+      out.scene = parse_stored_deck(text, name);
       out.scene.init = read_init_state(input, out.scene);
       out.state_path = input;
     }

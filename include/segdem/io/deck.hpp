@@ -24,6 +24,10 @@ Scene read_deck(const std::string& path, const std::vector<std::string>& overrid
 Scene parse_deck(const std::string& text, const std::string& name,
                  const std::vector<std::string>& overrides = {});
 
+// The deck a state file stores (its resolved deck), read without its [init] table: tools that
+// analyse a saved state are given the state itself, and the file [init] named may be gone.
+Scene parse_stored_deck(const std::string& text, const std::string& name);
+
 // The derived numbers printed by `segdem check`: particle counts per species, masses, R*, m*,
 // E* per pair, rolling lengths used, Rayleigh time, dt/t_R, steps per small-small contact at the
 // expected impact speed, estimated particle-steps.
