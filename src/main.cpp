@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "validate a deck and print its derived numbers");
   check->add_option("deck", check_deck, "deck file (TOML)")->required();
   check->add_option("--set", check_sets, "override a deck key: section.key=value (repeatable)");
+  std::string check_write;
+  check->add_option("--write-resolved", check_write,
+                    "also write the resolved deck (defaults filled in, overrides applied) to this "
+                    "new file");
 
   segdem::RunOptions run_opt;
   auto* run = app.add_subcommand("run", "run a deck (under mpirun for several ranks)");
@@ -46,7 +50,7 @@ int main(int argc, char** argv) {
   int code = 0;
   try {
     app.parse(argc, argv);
-    if (*check) code = segdem::check_command(check_deck, check_sets);
+    if (*check) code = segdem::check_command(check_deck, check_sets, check_write);
     if (*run && run_opt.out_dir.empty() && run_opt.resume_dir.empty())
       throw CLI::ValidationError("run",
                                  "needs --out DIR (a new run) or --resume DIR (continue one)");

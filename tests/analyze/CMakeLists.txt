@@ -14,3 +14,10 @@ add_test(NAME analyze_runs
                  ${MPIEXEC_EXECUTABLE})
 set_tests_properties(analyze_runs PROPERTIES LABELS "tools;mpi;analyze" TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+
+add_test(NAME tools_sweep
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:segdem> $<TARGET_FILE:segdem-analyze>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/analyze_box.toml ${CMAKE_CURRENT_BINARY_DIR}/sweep)
+set_tests_properties(tools_sweep PROPERTIES LABELS "tools;analyze" TIMEOUT 600
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")

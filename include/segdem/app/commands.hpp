@@ -18,7 +18,10 @@ struct RunOptions {
   bool report_memory = false;       // print every rank's peak resident set (after a resume too)
 };
 
-int check_command(const std::string& deck, const std::vector<std::string>& overrides);
+// With write_resolved not empty, also writes the resolved deck (every default filled in, the
+// overrides applied) to that file, which must not exist yet: a sweep case made in one step.
+int check_command(const std::string& deck, const std::vector<std::string>& overrides,
+                  const std::string& write_resolved = "");
 int run_command(const RunOptions& options);
 
 } // namespace segdem
