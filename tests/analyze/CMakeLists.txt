@@ -13,7 +13,7 @@ add_test(NAME analyze_runs
                  ${CMAKE_CURRENT_SOURCE_DIR}/analyze_box.toml ${CMAKE_CURRENT_BINARY_DIR}/runs
                  ${MPIEXEC_EXECUTABLE})
 set_tests_properties(analyze_runs PROPERTIES LABELS "tools;mpi;analyze" TIMEOUT 600 PROCESSORS 2
-                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPLBACKEND=Agg")
 
 add_test(NAME tools_sweep
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py ${PROJECT_SOURCE_DIR}

@@ -147,6 +147,19 @@ for t in track:
     got = np.array([float(t["x"]), float(t["y"]), float(t["z"])])
     check(np.allclose(got, p, rtol=1e-9, atol=1e-12), f"trajectory of {t['id']} at {t['frame']}")
 
+# The figures of tools/plot_analysis.py from these tables (and the cross-sections from the run).
+plot = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                    "tools", "plot_analysis.py")
+figs = os.path.join(work, "figs")
+run([sys.executable, plot, out1, "--run", run_a, "--out", figs, "--times", "0,0.2"])
+for png in ("mixing_vs_height.png", "mixing_vs_radius.png", "mixing_vs_time.png",
+            "concentration_vs_radius.png", "cn_histogram.png", "velocity_vs_time.png",
+            "trajectories.png", "cross_section.png"):
+    path = os.path.join(figs, png)
+    check(os.path.exists(path) and os.path.getsize(path) > 1000, f"figure {png}")
+p = run([sys.executable, plot, run_a], expect=2)
+check("summary.json" in p.stderr, f"plot_analysis on a run folder names what is missing: {p.stderr}")
+
 # Bad input.
 before = {n: open(os.path.join(out1, n), "rb").read() for n in names}
 p = run([analyze, run_a, "-o", out1], expect=2)
