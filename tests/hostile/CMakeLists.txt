@@ -27,3 +27,12 @@ endforeach()
 add_test(NAME core_includes_no_mpi_hdf5_toml
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_core_includes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(core_includes_no_mpi_hdf5_toml PROPERTIES LABELS "unit;hygiene" TIMEOUT 60)
+
+# Random mutations of the shipped decks and of TOML syntax (fixed seed and count, about 1.5 min):
+# exit 0 or 2 only, a message with every refusal, no output folder after a refused run, no
+# signal, no hang; accepted mutants must also start a run without crashing.
+add_test(NAME hostile_deck_fuzz
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deck_fuzz.py $<TARGET_FILE:segdem>
+                 ${PROJECT_SOURCE_DIR}/decks ${CMAKE_CURRENT_BINARY_DIR}/deck_fuzz)
+set_tests_properties(hostile_deck_fuzz PROPERTIES LABELS "hostile;cli" TIMEOUT 600 PROCESSORS 2
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
