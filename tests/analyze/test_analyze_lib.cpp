@@ -338,3 +338,14 @@ TEST(AnalyzeTrajectories, SampleIsReproducibleAndPerSpecies) {
   EXPECT_NE(select_tracked(f, {}, 4, 12), a);
   EXPECT_THROW(select_tracked(f, {999}, 0, 1), InputError);
 }
+
+TEST(AnalyzeMixing, OneSpeciesHasNoMixingTablesAndSaysWhy) {
+  Scene s = box_scene(1.0);
+  s.species.resize(1);
+  const AnalysisContext ctx = make_context(s, {});
+  EXPECT_FALSE(ctx.mixture);
+  EXPECT_NE(ctx.mixture_why.find("1 species"), std::string::npos) << ctx.mixture_why;
+  const FrameResult r = analyse_frame(cubic_lattice(s, 3, 0, kSmallD, Vec3::Zero()), ctx);
+  EXPECT_EQ(r.rows.count("mixing_bed"), 0u);
+  EXPECT_EQ(r.rows.count("coordination"), 1u);
+}
