@@ -349,3 +349,15 @@ TEST(AnalyzeMixing, OneSpeciesHasNoMixingTablesAndSaysWhy) {
   EXPECT_EQ(r.rows.count("mixing_bed"), 0u);
   EXPECT_EQ(r.rows.count("coordination"), 1u);
 }
+
+TEST(AnalyzeMixing, PooleIndexIsEmptyWhereItsFormFails) {
+  // chi = 0.75 with samples of about one small particle: Poole's variance exceeds P(1 - P).
+  const Scene s = box_scene(0.75);
+  const AnalysisContext ctx = make_context(s, {});
+  MixingSums sums;
+  const double ws = sphere(kSmallD);
+  sums.add(1.0, ws, 2 * ws, 0.0, 0.75);
+  sums.add(0.5, ws, 2 * ws, 1.0, 0.75);
+  ASSERT_GT(poole_variance(*ctx.mixture, 2 * ws), 0.75 * 0.25);
+  EXPECT_TRUE(std::isnan(mixing_values(sums, *ctx.mixture, ctx.reference).psmi_poole));
+}

@@ -111,8 +111,11 @@ MixingValues mixing_values(const MixingSums& s, const BinaryMixture& m,
   }
   const double s0 = m.P * (1 - m.P);
   v.s2 = s.s2();
+  // Poole's form assumes samples much larger than one large particle; for the few-particle
+  // samples of contact neighbourhoods it can exceed P(1 - P) (e.g. chi = 0.75, 2 and 5 mm
+  // spheres), where it means nothing: no value then.
   const double s_poole = poole_variance(m, s.volume / static_cast<double>(s.n));
-  v.psmi_poole = (s0 - v.s2) / (s0 - s_poole);
+  v.psmi_poole = s_poole < s0 ? (s0 - v.s2) / (s0 - s_poole) : kNaN;
   v.psmi = ref.measured ? (s0 - v.s2) / (s0 - ref.s2) : kNaN;
   v.unlike = s.unlike / static_cast<double>(s.n);
   v.unlike_ratio = ref.measured && ref.unlike > 0 ? v.unlike / ref.unlike : kNaN;
