@@ -12,7 +12,7 @@ From the tables (final frame = the last step in them):
   velocity_vs_time.png      mean speed, radial and vertical velocity per species
   trajectories.png          tracked particles in the r-h plane (if any were tracked)
 With --run (the run folder holding the snapshots):
-  cross_section.png         slices |y - y_axis| < d_large at chosen times, coloured by species
+  cross_section.png         slices |y| < d_large at chosen times, coloured by species
 
 Where a measured reference was given to segdem-analyze, "psmi" is against it; otherwise the
 figures show psmi_poole and say so. Run with Debian's /usr/bin/python3 (numpy, h5py, matplotlib).

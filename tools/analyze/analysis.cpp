@@ -38,15 +38,17 @@ struct Bins {
 
 // Where each particle sits: height, distance from the axis, r / R(h).
 struct Placement {
-  std::vector<double> h, r, xi;
+  std::vector<double> h, r, xi; // xi clamped to 1 for binning
+  std::int64_t beyond = 0;      // particles with r / R > 1: outside the vessel model
 };
 Placement place(const Frame& f, const HopperGeometry& g) {
   Placement p;
   for (const Vec3& x : f.x) {
-    const double h = g.height(x), r = g.radial(x), R = g.wall_radius(h);
-    p.h.push_back(h);
-    p.r.push_back(r);
-    p.xi.push_back(R > 0 ? std::min(r / R, 1.0) : 0.0);
+    const double xi = g.xi(x);
+    p.h.push_back(g.height(x));
+    p.r.push_back(g.radial(x));
+    p.xi.push_back(std::min(xi, 1.0));
+    if (xi > 1 + 1e-9) ++p.beyond;
   }
   return p;
 }
@@ -278,7 +280,8 @@ const std::vector<TableInfo>& run_tables() {
       {"trajectory_summary",
        "id,species,first_time,stop_time,time_to_stop,path_length,final_h,final_r,final_xi",
        "per tracked particle: first seen, the time from which it stays at rest (speed <= "
-       "v_still in every later frame; empty if it never does), path length over the frames, "
+       "v_still in every later frame; empty if it never does, or if it is at rest from its "
+       "first frame on, i.e. stopped before it was first seen), path length over the frames, "
        "where it ends"},
   };
   return t;
@@ -299,6 +302,7 @@ FrameResult analyse_frame(const Frame& f, const AnalysisContext& ctx) {
   const ContactGraph g = find_contacts(f, ctx.scene.walls, ctx.options.gap);
   const Placement p = place(f, ctx.geometry);
   out.bed.n = static_cast<std::int64_t>(f.size());
+  out.bed.n_beyond_wall = p.beyond;
   coordination_rows(f, g, static_cast<int>(f.species_names.size()), out);
   velocity_rows(f, p, ctx, out);
   if (ctx.mixture) mixing_rows(f, g, p, ctx, out);
@@ -347,6 +351,18 @@ MixingReference measure_reference(const Frame& ref, const Scene& ref_scene,
   }
   const ContactGraph g = find_contacts(ref, ref_scene.walls, ctx.options.gap);
   const BedSelection bed = select_bed(ref, g, ctx.options.v_still);
+  // Its composition must be the run's mixture: S_ref^2 is measured about P = chi.
+  double v_small = 0, v_all = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const double v = sphere_volume(ref.radius[i]);
+    v_all += v;
+    if (ref.species[i] == m.small) v_small += v;
+  }
+  if (v_all <= 0 || std::abs(v_small / v_all - m.P) > 0.05)
+    throw InputError("--reference '" + ref.source + "': its small-particle volume fraction is " +
+                     std::to_string(v_all > 0 ? v_small / v_all : 0.0) + ", the run's chi is " +
+                     std::to_string(m.P) +
+                     " (more than 0.05 apart): a reference must be a packing of the same mixture");
   const ParticleSamples smp = particle_samples(ref, g, m);
   MixingSums sums;
   for (std::size_t i = 0; i < ref.size(); ++i)

@@ -50,6 +50,7 @@ AnalysisContext make_context(const Scene& scene, const AnalysisOptions& options)
 // The bed-wide numbers of one frame (a row of mixing_bed.csv; summary.json for the final state).
 struct BedFigures {
   std::int64_t n = 0, n_sampled = 0, n_moving = 0, n_no_contact = 0, cn_mismatch = 0;
+  std::int64_t n_beyond_wall = 0; // r / R(h) > 1 (binned in the outer annulus)
   MixingValues mixing;
   LaceyResult lacey;
   double segregation = 0, c_centre_over_chi = 0, c_wall_over_chi = 0;

@@ -12,8 +12,8 @@ namespace segdem::analyze {
 
 class CsvRow {
 public:
-  CsvRow& operator<<(const std::string& s) { return field(s); }
-  CsvRow& operator<<(const char* s) { return field(s); }
+  CsvRow& operator<<(const std::string& s) { return field(quoted(s)); }
+  CsvRow& operator<<(const char* s) { return field(quoted(s)); }
   CsvRow& operator<<(double x) {
     if (!std::isfinite(x)) return field("");
     if (x == 0) x = 0; // no "-0"
@@ -26,6 +26,13 @@ public:
   std::string line() const { return text_ + "\n"; }
 
 private:
+  // RFC 4180: a text with a comma, quote or line break goes in quotes, quotes doubled.
+  static std::string quoted(const std::string& s) {
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+  }
   CsvRow& field(const std::string& s) {
     if (!first_) text_ += ',';
     text_ += s;

@@ -129,6 +129,7 @@ FrameSource find_frames(const std::string& path) {
   if (!fs::is_directory(path, ec)) throw InputError("'" + path + "': no such run folder or file");
   const fs::path final_path = fs::path(path) / "final.h5";
   if (fs::is_regular_file(final_path, ec)) src.final_state = final_path.string();
+  std::string run_deck_sha; // of the last snapshot: final.h5 must belong to the same run
   if (has_snapshots(path)) {
     std::ostringstream warn;
     merge::MergeOptions opt;
@@ -139,6 +140,7 @@ FrameSource find_frames(const std::string& path) {
         src.files.push_back(e.path);
         src.labels.push_back(stem(e.path));
       }
+      run_deck_sha = index.deck_sha256s.empty() ? index.deck_sha256 : index.deck_sha256s.back();
     } catch (const merge::MergeError& e) {
       throw InputError(e.what());
     }
@@ -146,21 +148,39 @@ FrameSource find_frames(const std::string& path) {
     for (std::string line; std::getline(lines, line);)
       if (!line.empty()) src.warnings.push_back(line);
   }
-  // The final state is the last frame too when it comes after every snapshot.
+  // The final state is the last frame too when it comes after every snapshot. It must be of the
+  // same run (deck) and not older than the last snapshot.
   if (!src.final_state.empty()) {
     std::int64_t final_step = 0, last_step = -1;
+    std::string final_sha;
     try {
-      final_step = read_snapshot(src.final_state, SnapshotFields::Header).meta.step;
+      const SnapshotData f = read_snapshot(src.final_state, SnapshotFields::Header);
+      final_step = f.meta.step;
+      final_sha = f.meta.deck_sha256;
       if (!src.files.empty())
         last_step = read_snapshot(src.files.back(), SnapshotFields::Header).meta.step;
     } catch (const std::exception& e) {
       throw InputError(e.what());
     }
+    if (!run_deck_sha.empty() && final_sha != run_deck_sha)
+      throw InputError("'" + src.final_state + "' is not the final state of the run in '" + path +
+                       "': its deck (sha256 " + final_sha.substr(0, 12) +
+                       "...) differs from the snapshots' (" + run_deck_sha.substr(0, 12) +
+                       "...); move it away or analyse the snapshots in a folder of their own");
+    if (final_step < last_step)
+      throw InputError("'" + src.final_state + "' (step " + std::to_string(final_step) +
+                       ") is older than the last snapshot (step " + std::to_string(last_step) +
+                       "): a stale final state of an earlier run; move it away");
     if (final_step > last_step) {
       src.files.push_back(src.final_state);
       src.labels.push_back("final");
     }
   }
+  if (src.final_state.empty() && !src.files.empty())
+    src.warnings.push_back("'" + path +
+                           "' has no final.h5 (the run is still going, was stopped, "
+                           "or writes no final state): its last snapshot is taken as the final "
+                           "state");
   if (src.files.empty())
     throw InputError("'" + path + "': no snapshots (snap_NNNNNN.h5) and no final.h5: nothing to " +
                      "analyse (did the run write any output? see [output] in the deck)");

@@ -67,7 +67,8 @@ HopperGeometry HopperGeometry::of(const Scene& scene) {
     }
   }
   g.across_ = best;
-  g.half_width_ = 0.5 * widest;
+  g.domain_lo_ = scene.domain_lo;
+  g.domain_hi_ = scene.domain_hi;
   g.origin_ = centre - centre.dot(g.axis_) * g.axis_; // height 0 at the deck's z = 0
   for (const WallSpec& w : scene.walls)
     if (const auto* p = std::get_if<PlaneWall>(&w.shape)) g.planes_.push_back(*p);
@@ -106,22 +107,38 @@ double HopperGeometry::wall_radius(double h) const {
     }
     return std::isfinite(r) ? r : nearest_r;
   }
-  // Slot: along +across and -across from the centre plane at height h, the nearest plane whose
-  // particle side faces the centre; R is the mean of the two sides.
+  return 0.5 * (side_radius(h, 1.0) + side_radius(h, -1.0));
+}
+
+// Slot: from the centre plane at height h along side * across, the nearest plane whose particle
+// side faces the centre, else the domain boundary.
+double HopperGeometry::side_radius(double h, double side) const {
   const Vec3 c = origin_ + h * axis_;
-  double sum = 0;
-  for (double side : {1.0, -1.0}) {
-    const Vec3 dir = side * across_;
-    double t_min = half_width_;
-    for (const PlaneWall& p : planes_) {
-      const double toward = p.normal.dot(dir);
-      if (toward >= -1e-12) continue; // the ray does not run into its back
-      const double t = p.normal.dot(p.point - c) / toward;
-      if (t > 0) t_min = std::min(t_min, t);
-    }
-    sum += t_min;
+  const Vec3 dir = side * across_;
+  double t_min = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) { // the domain box
+    if (std::abs(dir[k]) < 1e-12) continue;
+    const double t = ((dir[k] > 0 ? domain_hi_[k] : domain_lo_[k]) - c[k]) / dir[k];
+    if (t > 0) t_min = std::min(t_min, t);
   }
-  return 0.5 * sum;
+  for (const PlaneWall& p : planes_) {
+    const double toward = p.normal.dot(dir);
+    if (toward >= -1e-12) continue; // the ray does not run into its back
+    const double t = p.normal.dot(p.point - c) / toward;
+    if (t > 0) t_min = std::min(t_min, t);
+  }
+  return std::isfinite(t_min) ? t_min : 0.0;
+}
+
+double HopperGeometry::wall_radius_at(const Vec3& x) const {
+  const double h = height(x);
+  if (mode_ == RadialMode::Axisymmetric) return wall_radius(h);
+  return side_radius(h, (x - origin_).dot(across_) >= 0 ? 1.0 : -1.0);
+}
+
+double HopperGeometry::xi(const Vec3& x) const {
+  const double R = wall_radius_at(x);
+  return R > 0 ? radial(x) / R : 0.0;
 }
 
 std::string HopperGeometry::describe() const {

@@ -34,6 +34,10 @@ public:
   // Wall distance R(h) > 0: the vessel's radius (half-width) at height h; beyond the walls'
   // height range, the radius at the nearer end.
   double wall_radius(double h) const;
+  // R at the height of x on x's own side of the centre plane (slot); wall_radius(h) for a cone.
+  double wall_radius_at(const Vec3& x) const;
+  // r / R at x, not clamped (a value above 1 is a particle beyond the wall's distance).
+  double xi(const Vec3& x) const;
   const Vec3& axis() const { return axis_; }
   std::string describe() const; // one line for summary.json and logs
 
@@ -46,8 +50,9 @@ private:
   Vec3 axis_ = Vec3::UnitZ();
   Vec3 across_ = Vec3::UnitX(); // slot: normal of the centre plane
   std::vector<Segment> segments_;
-  std::vector<PlaneWall> planes_; // slot: the side walls
-  double half_width_ = 0;         // slot: half the domain width, when no wall bounds a side
+  std::vector<PlaneWall> planes_;                            // slot: the side walls
+  Vec3 domain_lo_ = Vec3::Zero(), domain_hi_ = Vec3::Zero(); // bounds a side without a wall
+  double side_radius(double h, double side) const;           // slot: R on one side (+1 / -1)
 };
 
 } // namespace segdem::analyze

@@ -17,9 +17,11 @@
 #include "trajectories.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <mpi.h>
 #include <sstream>
 
@@ -177,8 +179,10 @@ std::vector<std::string> output_names() {
 }
 
 // Runs `step` on every rank; if any rank throws, every rank returns the same failure.
+// `other` is the exit code of any other exception: 2 while reading (a damaged file throws from
+// HDF5), 1 while writing.
 template <class F>
-Comm::Failure together(const Comm& comm, F&& step) {
+Comm::Failure together(const Comm& comm, int other, F&& step) {
   int code = 0;
   std::string message;
   try {
@@ -190,10 +194,24 @@ Comm::Failure together(const Comm& comm, F&& step) {
     code = 2;
     message = e.what();
   } catch (const std::exception& e) {
-    code = 1;
+    code = other;
     message = e.what();
   }
   return comm.first_failure(code, message);
+}
+
+// Sizes below a tenth of the smallest diameter are typing errors (and overflow the bin index).
+void check_sizes(const AnalysisContext& ctx) {
+  double d_min = std::numeric_limits<double>::infinity();
+  for (const SpeciesSpec& s : ctx.scene.species) d_min = std::min(d_min, s.diameter);
+  for (auto [name, value] : {std::pair<const char*, double>{"--lacey-cell", ctx.options.lacey_cell},
+                             {"--field-bin", ctx.options.field_bin}})
+    if (value < 0.1 * d_min) {
+      std::ostringstream m;
+      m << name << " " << value << " m is below a tenth of the smallest particle diameter ("
+        << d_min << " m)";
+      throw InputError(m.str());
+    }
 }
 
 int run(const Options& opt, const Comm& comm) {
@@ -206,7 +224,7 @@ int run(const Options& opt, const Comm& comm) {
   };
   // 1. Rank 0 finds and validates the frames and checks the output folder; all ranks learn both.
   std::vector<char> found;
-  Comm::Failure f = together(comm, [&] {
+  Comm::Failure f = together(comm, 2, [&] {
     if (!comm.is_root()) return;
     src = find_frames(opt.input);
     if (out_dir.empty()) {
@@ -215,7 +233,7 @@ int run(const Options& opt, const Comm& comm) {
           fs::is_directory(opt.input, ec) ? fs::path(opt.input) : fs::path(opt.input).parent_path();
       out_dir = (base / "analysis").string();
     }
-    prepare_output(out_dir, output_names(), opt.overwrite);
+    check_output(out_dir, output_names(), opt.overwrite);
     const std::string text = encode(src) + out_dir + "\n";
     found.assign(text.begin(), text.end());
   });
@@ -232,10 +250,11 @@ int run(const Options& opt, const Comm& comm) {
   std::optional<AnalysisContext> ctx;
   std::optional<Frame> final_frame;
   std::vector<ParticleId> tracked;
-  f = together(comm, [&] {
+  f = together(comm, 2, [&] {
     const std::string name =
         (src.final_state.empty() ? src.path : src.final_state) + " (stored deck)";
     ctx = make_context(parse_stored_deck(stored_deck_text(src), name), opt.analysis);
+    check_sizes(*ctx);
     final_frame = src.final_state.empty() ? read_frame(src, src.frames() - 1)
                                           : read_state_frame(src.final_state, "final");
     if (!opt.reference.empty()) {
@@ -249,7 +268,7 @@ int run(const Options& opt, const Comm& comm) {
 
   // 3. Frames round-robin over ranks.
   LocalWork work;
-  f = together(comm, [&] {
+  f = together(comm, 2, [&] {
     for (std::size_t k = static_cast<std::size_t>(comm.rank()); k < src.frames();
          k += static_cast<std::size_t>(comm.size())) {
       const Frame frame = read_frame(src, k);
@@ -264,8 +283,9 @@ int run(const Options& opt, const Comm& comm) {
   const std::vector<char> all = comm.all_gather_v(serialise(work));
 
   // 4. Rank 0 writes the tables in frame order and the summary.
-  f = together(comm, [&] {
+  f = together(comm, 1, [&] {
     if (!comm.is_root()) return;
+    create_output(out_dir);
     std::map<std::size_t, std::map<std::string, std::string>> rows;
     std::vector<TrackPoint> points;
     deserialise_all(all, comm.size(), rows, points);
@@ -330,11 +350,22 @@ int main(int argc, char** argv) {
     app.add_option("--reference", opt.reference,
                    "a settled well-mixed packing of the same mixture (final.h5 or snapshot): "
                    "the measured random reference of psmi and unlike_ratio");
+    const CLI::Validator finite(
+        [](std::string& text) {
+          try {
+            return std::isfinite(std::stod(text)) ? std::string() : "not a finite number";
+          } catch (const std::exception&) {
+            return std::string("not a number");
+          }
+        },
+        "FINITE");
     app.add_option("--gap", opt.analysis.gap, "contact tolerance: distance < (1 + gap)(r_i + r_j)")
+        ->check(finite)
         ->check(CLI::Range(0.0, 0.5))
         ->capture_default_str();
     app.add_option("--v-still", opt.analysis.v_still,
                    "m/s; faster particles are moving and left out of the bed indices")
+        ->check(finite)
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     app.add_option("--layers", opt.analysis.layers, "height layers of the bed")
@@ -345,6 +376,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--lacey-cell", opt.analysis.lacey_cell,
                    "m, edge of the Lacey grid cells (default 2.5 large diameters)")
+        ->check(finite)
         ->check(CLI::PositiveNumber);
     app.add_option("--lacey-min", opt.analysis.lacey_min,
                    "Lacey cells with fewer resting particles are dropped")
@@ -352,6 +384,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--field-bin", opt.analysis.field_bin,
                    "m, bin size of the (r, h) velocity field (default 2 large diameters)")
+        ->check(finite)
         ->check(CLI::PositiveNumber);
     app.add_option("--track", opt.track, "ids of particles to follow (comma-separated)")
         ->delimiter(',');

@@ -93,7 +93,7 @@ void MixingSums::add(double c, double w, double sample_volume, double u, double 
   ++n;
   weight += w;
   sq_dev += w * (c - P) * (c - P);
-  volume += sample_volume;
+  volume += w * sample_volume;
   unlike += u;
 }
 
@@ -114,7 +114,7 @@ MixingValues mixing_values(const MixingSums& s, const BinaryMixture& m,
   // Poole's form assumes samples much larger than one large particle; for the few-particle
   // samples of contact neighbourhoods it can exceed P(1 - P) (e.g. chi = 0.75, 2 and 5 mm
   // spheres), where it means nothing: no value then.
-  const double s_poole = poole_variance(m, s.volume / static_cast<double>(s.n));
+  const double s_poole = poole_variance(m, s.volume / s.weight);
   v.psmi_poole = s_poole < s0 ? (s0 - v.s2) / (s0 - s_poole) : kNaN;
   v.psmi = ref.measured ? (s0 - v.s2) / (s0 - ref.s2) : kNaN;
   v.unlike = s.unlike / static_cast<double>(s.n);
@@ -160,7 +160,7 @@ LaceyResult lacey_index(const Frame& f, const std::vector<char>& resting, const 
   const double s2 = sq_sum / w_sum;
   const double s0 = m.P * (1 - m.P);
   const double sr = poole_variance(m, w_sum / static_cast<double>(r.cells_used));
-  r.index = (s0 - s2) / (s0 - sr);
+  r.index = sr < s0 ? (s0 - s2) / (s0 - sr) : kNaN; // cells too small for Poole's form
   return r;
 }
 

@@ -9,7 +9,7 @@ namespace segdem::analyze {
 
 namespace fs = std::filesystem;
 
-void prepare_output(const std::string& dir, const std::vector<std::string>& names, bool overwrite) {
+void check_output(const std::string& dir, const std::vector<std::string>& names, bool overwrite) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw InputError("-o '" + dir + "' exists and is not a folder");
@@ -19,14 +19,13 @@ void prepare_output(const std::string& dir, const std::vector<std::string>& name
         throw InputError("'" + (fs::path(dir) / n).string() +
                          "' exists: an earlier analysis is never replaced; pass --overwrite to "
                          "replace it, or choose another folder with -o");
+}
+
+void create_output(const std::string& dir) {
+  std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError("cannot create the output folder '" + dir + "': " + ec.message());
-  const fs::path probe = fs::path(dir) / ".segdem-analyze-probe";
-  {
-    std::ofstream out(probe);
-    if (!out) throw InputError("cannot write in the output folder '" + dir + "'");
-  }
-  fs::remove(probe, ec);
+  if (ec)
+    throw std::runtime_error("cannot create the output folder '" + dir + "': " + ec.message());
 }
 
 void write_file(const std::string& dir, const std::string& name, const std::string& text) {

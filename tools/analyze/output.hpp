@@ -7,9 +7,12 @@
 
 namespace segdem::analyze {
 
-// Creates `dir` if needed. Throws InputError if it holds any of `names` and !overwrite, or if
-// it is not a writable folder.
-void prepare_output(const std::string& dir, const std::vector<std::string>& names, bool overwrite);
+// Throws InputError if `dir` holds any of `names` and !overwrite, or exists and is no folder.
+// Creates nothing: a run that fails later leaves no empty folder behind.
+void check_output(const std::string& dir, const std::vector<std::string>& names, bool overwrite);
+
+// Creates `dir` if needed; throws std::runtime_error if it cannot be written.
+void create_output(const std::string& dir);
 
 // Writes dir/name atomically; throws std::runtime_error naming the file on failure.
 void write_file(const std::string& dir, const std::string& name, const std::string& text);

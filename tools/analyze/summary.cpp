@@ -140,7 +140,8 @@ std::string summary_json(const SummaryInput& in) {
       .integer("n", b.n)
       .raw("mean_cn_particle", per_species(fin.species_names, b.mean_cn_particle, 4))
       .raw("mean_cn_wall", per_species(fin.species_names, b.mean_cn_wall, 4))
-      .integer("cn_file_mismatch", b.cn_mismatch);
+      .integer("cn_file_mismatch", b.cn_mismatch)
+      .integer("n_beyond_wall", b.n_beyond_wall);
   if (ctx.mixture)
     fin_o.integer("n_sampled", b.n_sampled)
         .integer("n_excluded_moving", b.n_moving)

@@ -46,9 +46,8 @@ std::vector<TrackPoint> track_points(const Frame& f, int frame_index,
     if (it == f.id.end() || *it != id) continue; // not inserted yet, or gone
     const std::size_t i = static_cast<std::size_t>(it - f.id.begin());
     const double h = ctx.geometry.height(f.x[i]), r = ctx.geometry.radial(f.x[i]);
-    const double R = ctx.geometry.wall_radius(h);
     out.push_back({id, f.species[i], frame_index, f.step, f.time, f.x[i].x(), f.x[i].y(),
-                   f.x[i].z(), h, r, R > 0 ? std::min(r / R, 1.0) : 0.0, f.v[i].norm()});
+                   f.x[i].z(), h, r, std::min(ctx.geometry.xi(f.x[i]), 1.0), f.v[i].norm()});
   }
   return out;
 }
@@ -98,7 +97,9 @@ std::string trajectory_summary_rows(std::vector<TrackPoint> points,
     const TrackPoint& first = points[a];
     const TrackPoint& last = points[b - 1];
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const double stop_time = stop < b ? points[stop].time : nan;
+    // At rest from its first frame on: it stopped before it was first seen (between two
+    // frames), so the stop time is unknown, not the first time.
+    const double stop_time = stop < b && stop > a ? points[stop].time : nan;
     CsvRow r;
     r << first.id << species_name(species_names, first.species) << first.time << stop_time
       << stop_time - first.time << path << last.h << last.r << last.xi;
