@@ -7,6 +7,7 @@
 #include "mixing.hpp"
 #include "trajectories.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <numbers>
@@ -360,4 +361,23 @@ TEST(AnalyzeMixing, PooleIndexIsEmptyWhereItsFormFails) {
   sums.add(0.5, ws, 2 * ws, 1.0, 0.75);
   ASSERT_GT(poole_variance(*ctx.mixture, 2 * ws), 0.75 * 0.25);
   EXPECT_TRUE(std::isnan(mixing_values(sums, *ctx.mixture, ctx.reference).psmi_poole));
+}
+
+TEST(AnalyzeTables, EveryRowIsAsWideAsItsHeader) {
+  // A frame that fills every table: a touching mixture at rest, and one falling particle.
+  const Scene s = cone_scene(0.5);
+  Frame f = cubic_lattice(s, 4, 0, kSmallD, Vec3(-0.003, -0.003, 0.01));
+  add(f, 1, kLargeD / 2, Vec3(0, 0, 0.01 - 0.999 * (kLargeD + kSmallD) / 2));
+  add(f, 1, kLargeD / 2, Vec3(0.01, 0, 0.05), Vec3(0, 0, -1));
+  const FrameResult r = analyse_frame(f, make_context(s, {}));
+  for (const TableInfo& t : frame_tables()) {
+    const std::string header = t.header;
+    const auto width = std::count(header.begin(), header.end(), ',');
+    ASSERT_TRUE(r.rows.count(t.name)) << t.name;
+    std::istringstream lines(r.rows.at(t.name));
+    int n = 0;
+    for (std::string line; std::getline(lines, line); ++n)
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), width) << t.name << ": " << line;
+    EXPECT_GT(n, 0) << t.name;
+  }
 }

@@ -70,6 +70,13 @@ for n in names:
     with open(os.path.join(out1, n), "rb") as f1, open(os.path.join(out2, n), "rb") as f2:
         check(f1.read() == f2.read(), f"{n} identical on 1 and 2 ranks")
 
+# Every row of every table has as many fields as its header.
+for n in names:
+    if n.endswith(".csv"):
+        with open(os.path.join(out1, n), newline="") as f:
+            table = list(csv.reader(f))
+        check(all(len(r) == len(table[0]) for r in table), f"{n}: every row as wide as the header")
+
 # No NaN / inf text anywhere.
 for n in names:
     text = open(os.path.join(out1, n)).read().lower()

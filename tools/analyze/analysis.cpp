@@ -202,9 +202,12 @@ void mixing_rows(const Frame& f, const ContactGraph& g, const Placement& p,
                     << b.segregation << b.c_centre_over_chi << b.c_wall_over_chi)
           .line();
   if (!any_resting) return; // an empty bed: no layers to report
+  // physics.md 4.1: bins of fewer than ~50 samples are noise; they are flagged, not merged, so
+  // every run keeps the same bins.
+  constexpr std::int64_t kFewSamples = 50;
   auto mix_fields = [&](CsvRow& r, const MixingSums& s) {
     const MixingValues v = mixing_values(s, m, ctx.reference);
-    r << v.n << v.psmi << v.psmi_poole << v.unlike << v.unlike_ratio;
+    r << v.n << v.psmi << v.psmi_poole << v.unlike << v.unlike_ratio << int(v.n < kFewSamples);
   };
   for (int l = 0; l < o.layers; ++l) {
     CsvRow r = frame_row(f);
@@ -251,11 +254,12 @@ const std::vector<TableInfo>& frame_tables() {
        "against Poole's random variance (psmi_poole), unlike-neighbour fraction and its ratio "
        "to the reference, Lacey index, segregation measure, c/chi of the inner and outer annulus"},
       {"mixing_height",
-       "frame,step,time,layer,h_lo,h_hi,n_sampled,psmi,psmi_poole,unlike,unlike_ratio",
-       "mixing indices per height layer"},
+       "frame,step,time,layer,h_lo,h_hi,n_sampled,psmi,psmi_poole,unlike,unlike_ratio,few_samples",
+       "mixing indices per height layer (few_samples = 1: fewer than 50 sampled particles, noisy)"},
       {"mixing_radial",
-       "frame,step,time,annulus,xi_lo,xi_hi,n_sampled,psmi,psmi_poole,unlike,unlike_ratio",
-       "mixing indices per annulus of xi = r / R(h)"},
+       "frame,step,time,annulus,xi_lo,xi_hi,n_sampled,psmi,psmi_poole,unlike,unlike_ratio,few_"
+       "samples",
+       "mixing indices per annulus of xi = r / R(h) (few_samples as in mixing_height)"},
       {"concentration",
        "frame,step,time,layer,h_lo,h_hi,annulus,xi_lo,xi_hi,n_small,n_large,c,c_over_chi",
        "small-particle volume concentration c = V_S / (V_S + V_L) per layer and annulus of "

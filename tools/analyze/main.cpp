@@ -3,7 +3,7 @@
 // tagged particles, one segregation number per run. CSV tables plus summary.json.
 //
 // MPI-parallel over frames: frame k is analysed by rank k % size, rank 0 writes the tables in
-// frame order, so the output is the same on any number of ranks.
+// frame order, so the output is the same on any number of ranks. Only rank 0 holds the rows.
 //
 // Exit status: 0 success, 1 an output file cannot be written, 2 bad input or arguments.
 #include "analysis.hpp"
@@ -17,6 +17,7 @@
 #include "trajectories.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -163,6 +164,34 @@ void deserialise_all(const std::vector<char>& all, int ranks,
   }
 }
 
+// Every rank's bytes on rank 0 only, in rank order, in messages of at most 1 GiB (an int count
+// of MPI_BYTE would overflow past 2 GiB). Other ranks get an empty vector.
+std::vector<char> gather_to_root(const Comm& comm, const std::vector<char>& mine) {
+  const std::uint64_t n = mine.size();
+  std::vector<std::uint64_t> sizes(static_cast<std::size_t>(comm.size()));
+  MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, comm.raw());
+  constexpr std::uint64_t kChunk = std::uint64_t(1) << 30;
+  if (!comm.is_root()) {
+    for (std::uint64_t at = 0; at < n; at += kChunk)
+      MPI_Send(mine.data() + at, static_cast<int>(std::min(kChunk, n - at)), MPI_BYTE, 0, 7,
+               comm.raw());
+    return {};
+  }
+  std::uint64_t total = 0;
+  for (std::uint64_t x : sizes) total += x;
+  std::vector<char> all(static_cast<std::size_t>(total));
+  std::copy(mine.begin(), mine.end(), all.begin());
+  std::uint64_t offset = n;
+  for (int r = 1; r < comm.size(); ++r) {
+    const std::uint64_t m = sizes[static_cast<std::size_t>(r)];
+    for (std::uint64_t at = 0; at < m; at += kChunk)
+      MPI_Recv(all.data() + offset + at, static_cast<int>(std::min(kChunk, m - at)), MPI_BYTE, r, 7,
+               comm.raw(), MPI_STATUS_IGNORE);
+    offset += m;
+  }
+  return all;
+}
+
 std::string stored_deck_text(const FrameSource& src) {
   if (!src.final_state.empty())
     return read_snapshot(src.final_state, SnapshotFields::Header).meta.deck_text;
@@ -280,7 +309,7 @@ int run(const Options& opt, const Comm& comm) {
     }
   });
   if (failed(f)) return f.code;
-  const std::vector<char> all = comm.all_gather_v(serialise(work));
+  const std::vector<char> all = gather_to_root(comm, serialise(work));
 
   // 4. Rank 0 writes the tables in frame order and the summary.
   f = together(comm, 1, [&] {
