@@ -4,3 +4,11 @@ add_test(NAME e2e_demo_fill_np1
                  ${PROJECT_SOURCE_DIR}/decks/hopper-demo.toml ${CMAKE_CURRENT_BINARY_DIR}/demo)
 set_tests_properties(e2e_demo_fill_np1 PROPERTIES LABELS "e2e" TIMEOUT 900
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE}")
+
+# A law part switched off equals the full law with its coefficient at zero, bit for bit.
+add_test(NAME effects_off_bitwise
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/effects_off_bitwise.py
+                 $<TARGET_FILE:segdem> ${PROJECT_SOURCE_DIR}/tests/analyze/analyze_box.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/effects_off)
+set_tests_properties(effects_off_bitwise PROPERTIES LABELS "e2e" TIMEOUT 300
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
