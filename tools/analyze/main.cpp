@@ -408,7 +408,7 @@ int main(int argc, char** argv) {
         ->check(finite)
         ->check(CLI::PositiveNumber);
     app.add_option("--lacey-min", opt.analysis.lacey_min,
-                   "Lacey cells with fewer resting particles are dropped")
+                   "Lacey cells with fewer resting particles (or under 30 % solid) are dropped")
         ->check(CLI::Range(1, 1000000))
         ->capture_default_str();
     app.add_option("--field-bin", opt.analysis.field_bin,

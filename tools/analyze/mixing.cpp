@@ -143,8 +143,11 @@ LaceyResult lacey_index(const Frame& f, const std::vector<char>& resting, const 
   LaceyResult r;
   r.cell = cell;
   double w_sum = 0, sq_sum = 0;
+  // physics.md 4.3: cells with few particles or under 30 % solid (the free surface, cells cut
+  // by a wall) are dropped.
+  const double min_solid = 0.3 * cell * cell * cell;
   for (const auto& [key, c] : cells) {
-    if (c.n < min_particles) {
+    if (c.n < min_particles || c.v_all < min_solid) {
       ++r.cells_dropped;
       continue;
     }

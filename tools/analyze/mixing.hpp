@@ -78,7 +78,8 @@ MixingValues mixing_values(const MixingSums& s, const BinaryMixture& m, const Mi
 double poole_variance(const BinaryMixture& m, double sample_volume);
 
 // Lacey index on a grid of cubes of edge `cell` aligned with the domain's lower corner, from the
-// resting particles by centre; cells with fewer than min_particles are dropped.
+// resting particles by centre; cells with fewer than min_particles or under 30 % solid are
+// dropped.
 struct LaceyResult {
   double index = 0; // NaN when no cell is kept
   double cell = 0;
