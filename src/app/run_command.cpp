@@ -48,8 +48,8 @@ void remove_run_outputs(const std::string& dir) {
     const std::string name = entry.path().filename().string();
     const bool ours = name.rfind("snap_", 0) == 0 || name.rfind("checkpoint_", 0) == 0 ||
                       name.rfind("final", 0) == 0 || name.rfind("nonfinite_", 0) == 0 ||
-                      name == "particles.xdmf" || name == kDeckChangesFile ||
-                      name == "balance.csv" || name == "rebalance.csv";
+                      name.rfind("lost_", 0) == 0 || name == "particles.xdmf" ||
+                      name == kDeckChangesFile || name == "balance.csv" || name == "rebalance.csv";
     if (ours && entry.is_regular_file()) fs::remove(entry.path());
   }
 }
@@ -245,24 +245,30 @@ std::string set_args(const std::vector<std::string>& overrides) {
   return out;
 }
 
-// Stops the run on a non-finite state: writes what there is (with forces) for a post-mortem,
-// never a checkpoint or a final state, and throws on every rank.
-[[noreturn]] void stop_non_finite(const Simulation& sim, const std::string& dir,
-                                  const NonFiniteParticle& bad, const char* when) {
+// The state as it is (with forces) for a post-mortem, as DIR/PREFIX_step_NNNNNNNNN.h5 (never a
+// checkpoint or a final state). Collective. Returns what was written, for the message.
+std::string write_post_mortem(const Simulation& sim, const std::string& dir, const char* prefix) {
   char name[64];
-  std::snprintf(name, sizeof name, "nonfinite_step_%09lld.h5",
+  std::snprintf(name, sizeof name, "%s_step_%09lld.h5", prefix,
                 static_cast<long long>(sim.step_index()));
   const std::string path = (fs::path(dir) / name).string();
-  std::vector<std::string> names;
-  for (const SpeciesSpec& sp : sim.scene().species) names.push_back(sp.name);
-  std::string written = "the last state written to " + path;
   try {
     SnapshotOptions opt;
     opt.forces = true;
     write_snapshot(sim.comm(), path, sim.particles(), snapshot_meta(sim), opt);
+    return "the last state written to " + path;
   } catch (const std::exception& e) {
-    written = "could not write the last state to " + path + ": " + e.what();
+    return "could not write the last state to " + path + ": " + e.what();
   }
+}
+
+// Stops the run on a non-finite state: writes what there is for a post-mortem and throws on
+// every rank.
+[[noreturn]] void stop_non_finite(const Simulation& sim, const std::string& dir,
+                                  const NonFiniteParticle& bad, const char* when) {
+  std::vector<std::string> names;
+  for (const SpeciesSpec& sp : sim.scene().species) names.push_back(sp.name);
+  const std::string written = write_post_mortem(sim, dir, "nonfinite");
   std::ostringstream msg;
   msg << "the state is not finite at step " << sim.step_index() << " (t = " << sim.time() << " s, "
       << when << "): " << describe(bad, names)
@@ -466,6 +472,12 @@ int run(const RunOptions& opt, const Comm& comm) {
     } catch (const LostParticleError&) {
       // NaN or inf positions look like lost particles: name the real cause when it is that.
       check_finite(sim, dir, "found while a particle was reported lost");
+      // Every rank is here (the loss is agreed), so the post-mortem can be written collectively.
+      const std::string written = write_post_mortem(sim, dir, "lost");
+      if (comm.is_root())
+        std::cerr << "post-mortem: " << written
+                  << " (the lost particles "
+                     "are not in it); earlier output is kept\n";
       throw;
     }
     balance_log.after_step(sim, log);
