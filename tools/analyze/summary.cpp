@@ -1,5 +1,7 @@
 #include "summary.hpp"
 
+#include "segdem/io/json.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -8,51 +10,15 @@ namespace segdem::analyze {
 
 namespace {
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-    case '"':
-      out += "\\\"";
-      break;
-    case '\\':
-      out += "\\\\";
-      break;
-    case '\n':
-      out += "\\n";
-      break;
-    case '\t':
-      out += "\\t";
-      break;
-    default:
-      if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "\\u%04x", c);
-        out += buf;
-      } else {
-        out += c;
-      }
-    }
-  }
-  return out + "\"";
-}
-
-std::string number(double x) { // JSON has no NaN: a missing value is null
-  if (!std::isfinite(x)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
-}
-
 class Object {
 public:
   explicit Object(int indent) : indent_(indent) {}
   Object& raw(const std::string& key, const std::string& value) {
-    items_.push_back(quoted(key) + ": " + value);
+    items_.push_back(json_string(key) + ": " + value);
     return *this;
   }
-  Object& str(const std::string& key, const std::string& v) { return raw(key, quoted(v)); }
-  Object& num(const std::string& key, double v) { return raw(key, number(v)); }
+  Object& str(const std::string& key, const std::string& v) { return raw(key, json_string(v)); }
+  Object& num(const std::string& key, double v) { return raw(key, json_number(v)); }
   Object& integer(const std::string& key, std::int64_t v) { return raw(key, std::to_string(v)); }
   Object& boolean(const std::string& key, bool v) { return raw(key, v ? "true" : "false"); }
   std::string text() const {
@@ -99,7 +65,8 @@ std::string summary_json(const SummaryInput& in) {
       .num("mu_pw", sc.contact.mu_pw)
       .num("rolling_coefficient_pp", sc.contact.rolling_coefficient_pp)
       .num("rolling_coefficient_pw", sc.contact.rolling_coefficient_pw)
-      .raw("rolling", quoted(sc.contact.rolling == RollingModel::Off ? "off" : "constant_torque"));
+      .raw("rolling",
+           json_string(sc.contact.rolling == RollingModel::Off ? "off" : "constant_torque"));
   std::vector<double> fractions, diameters;
   std::vector<std::string> names;
   for (const SpeciesSpec& s : sc.species) {
@@ -163,7 +130,7 @@ std::string summary_json(const SummaryInput& in) {
 
   std::string warnings = "[";
   for (std::size_t i = 0; i < in.warnings.size(); ++i)
-    warnings += (i ? ", " : "") + quoted(in.warnings[i]);
+    warnings += (i ? ", " : "") + json_string(in.warnings[i]);
   warnings += "]";
 
   Object top(0);

@@ -7,6 +7,7 @@
 //                                 [--json FILE]
 #include "segdem/app/allocator.hpp"
 #include "segdem/io/deck.hpp"
+#include "segdem/io/json.hpp"
 #include "segdem/simulation.hpp"
 
 #include <CLI/CLI.hpp>
@@ -111,28 +112,6 @@ void print(const Figures& f) {
   std::printf("phase profile (max over ranks, ns per particle-step):\n");
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
     std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)), f.phase_ns[k]);
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string json_number(double x) {
-  if (!std::isfinite(x)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
 }
 
 std::string json(const Figures& f) {

@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include "segdem/io/json.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -13,26 +15,14 @@ std::string fmt(const char* f, double x) {
   return buf;
 }
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      o += std::string("\\") + c;
-    else if (static_cast<unsigned char>(c) < 0x20)
-      o += fmt("\\u%04x", static_cast<unsigned char>(c));
-    else
-      o += c;
-  }
-  return o + "\"";
-}
-
-std::string json_number(double x) {
-  return std::isfinite(x) ? fmt("%.12g", x) : "null";
+// Twelve digits: the report's figures as before the JSON pieces were shared.
+std::string json12(double x) {
+  return json_number(x, 12);
 }
 
 std::string json_array(const std::vector<double>& v) {
   std::string o = "[";
-  for (std::size_t k = 0; k < v.size(); ++k) o += (k ? ", " : "") + json_number(v[k]);
+  for (std::size_t k = 0; k < v.size(); ++k) o += (k ? ", " : "") + json12(v[k]);
   return o + "]";
 }
 
@@ -83,16 +73,15 @@ void write_json(std::ostream& out, const Report& r) {
   out << "{\"state\": " << json_string(s.state_path) << ", \"deck\": " << json_string(s.deck_source)
       << ", \"step\": " << s.step << ", \"particles\": " << s.x.size()
       << ", \"contacts\": " << r.counts->total_contacts << ", \"grid\": {\"dims\": [" << d[0]
-      << ", " << d[1] << ", " << d[2] << "], \"lo_m\": [" << json_number(s.grid.lo().x()) << ", "
-      << json_number(s.grid.lo().y()) << ", " << json_number(s.grid.lo().z())
-      << "], \"cell_edge_m\": [" << json_number(e.x()) << ", " << json_number(e.y()) << ", "
-      << json_number(e.z()) << "]}"
-      << ", \"model\": {\"cell_ns\": " << json_number(r.cost.work.cell_ns)
-      << ", \"particle_ns\": " << json_number(r.cost.work.particle_ns)
-      << ", \"contact_ns\": " << json_number(r.cost.work.contact_ns)
-      << ", \"ghost_ns\": " << json_number(r.cost.ghost_ns)
-      << ", \"message_ns\": " << json_number(r.cost.message_ns) << "}"
-      << ", \"metis\": {\"ubvec\": " << json_number(r.ubvec) << ", \"seed\": " << r.metis.seed
+      << ", " << d[1] << ", " << d[2] << "], \"lo_m\": [" << json12(s.grid.lo().x()) << ", "
+      << json12(s.grid.lo().y()) << ", " << json12(s.grid.lo().z()) << "], \"cell_edge_m\": ["
+      << json12(e.x()) << ", " << json12(e.y()) << ", " << json12(e.z()) << "]}"
+      << ", \"model\": {\"cell_ns\": " << json12(r.cost.work.cell_ns)
+      << ", \"particle_ns\": " << json12(r.cost.work.particle_ns)
+      << ", \"contact_ns\": " << json12(r.cost.work.contact_ns)
+      << ", \"ghost_ns\": " << json12(r.cost.ghost_ns)
+      << ", \"message_ns\": " << json12(r.cost.message_ns) << "}"
+      << ", \"metis\": {\"ubvec\": " << json12(r.ubvec) << ", \"seed\": " << r.metis.seed
       << ", \"ncuts\": " << r.metis.ncuts << "}"
       << ", \"rows\": [";
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
@@ -101,17 +90,16 @@ void write_json(std::ostream& out, const Report& r) {
         << ", \"method\": " << json_string(f.method) << ", \"ok\": " << (f.ok ? "true" : "false")
         << ", \"note\": " << json_string(f.note);
     if (f.ok)
-      out << ", \"imbalance\": " << json_number(f.imbalance)
-          << ", \"particle_imbalance\": " << json_number(f.particle_imbalance)
+      out << ", \"imbalance\": " << json12(f.imbalance)
+          << ", \"particle_imbalance\": " << json12(f.particle_imbalance)
           << ", \"empty_ranks\": " << f.empty_ranks
-          << ", \"ghost_ratio\": " << json_number(f.ghost_ratio)
-          << ", \"ghost_ratio_max\": " << json_number(f.ghost_ratio_max)
+          << ", \"ghost_ratio\": " << json12(f.ghost_ratio)
+          << ", \"ghost_ratio_max\": " << json12(f.ghost_ratio_max)
           << ", \"ghosts_max\": " << f.ghosts_max
-          << ", \"neighbours_mean\": " << json_number(f.neighbours_mean)
+          << ", \"neighbours_mean\": " << json12(f.neighbours_mean)
           << ", \"neighbours_max\": " << f.neighbours_max << ", \"edge_cut\": " << f.edge_cut
           << ", \"split_contacts\": " << f.split_contacts
-          << ", \"efficiency\": " << json_number(f.efficiency)
-          << ", \"seconds\": " << json_number(f.seconds)
+          << ", \"efficiency\": " << json12(f.efficiency) << ", \"seconds\": " << json12(f.seconds)
           << ", \"per_rank\": {\"work_ns\": " << json_array(f.work_ns)
           << ", \"owned\": " << json_array(f.owned) << ", \"ghosts\": " << json_array(f.ghosts)
           << ", \"neighbours\": " << json_array(f.neighbours)
