@@ -5,6 +5,7 @@
 #include "contacts.hpp"
 #include "hopper_geometry.hpp"
 #include "mixing.hpp"
+#include "test_scenes.hpp"
 #include "trajectories.hpp"
 
 #include <algorithm>
@@ -20,24 +21,14 @@ namespace {
 
 constexpr double kSmallD = 0.002, kLargeD = 0.005;
 
-SpeciesSpec species(const std::string& name, double d, double fraction) {
-  SpeciesSpec s;
-  s.name = name;
-  s.diameter = d;
-  s.density = 900;
-  s.youngs_modulus = 1e7;
-  s.poisson_ratio = 0.3;
-  s.feed_fraction = fraction;
-  return s;
-}
-
 // A cone hopper (bottom radius 5 mm, top 45 mm over 40 mm) over an outlet plate.
 Scene cone_scene(double chi) {
   Scene s;
   s.domain_lo = Vec3(-0.05, -0.05, -0.005);
   s.domain_hi = Vec3(0.05, 0.05, 0.1);
   s.gravity = Vec3(0, 0, -9.81);
-  s.species = {species("small", kSmallD, chi), species("large", kLargeD, 1 - chi)};
+  s.species = {scenes::paper_species("small", kSmallD, chi),
+               scenes::paper_species("large", kLargeD, 1 - chi)};
   ConeWall c;
   c.bottom_radius = 0.005;
   c.top_radius = 0.045;

@@ -46,6 +46,14 @@ Rest settle_and_watch(Simulation& sim, std::int64_t settle_steps, std::int64_t w
   return r;
 }
 
+// H5's bound: the net force below 1e-6 of the weight, no creep above 1 nm over the watch.
+void expect_carried(const char* what, const Rest& rest) {
+  std::printf("%s: net force / weight %.2e, creep %.2e m over 20 ms\n", what, rest.force_ratio,
+              rest.creep);
+  EXPECT_LT(rest.force_ratio, 1e-6) << what;
+  EXPECT_LT(rest.creep, 1e-9) << what;
+}
+
 } // namespace
 
 TEST(StabilityH5, StaticColumnCarriesItsWeightWithoutCreep) {
@@ -55,10 +63,7 @@ TEST(StabilityH5, StaticColumnCarriesItsWeightWithoutCreep) {
     s.particles.push_back(scenes::particle(0, Vec3(0, 0, r + k * (2 * r + 1e-7) + 1e-7)));
   Simulation sim(s, Comm());
   const Rest rest = settle_and_watch(sim, 150000, 10000); // 300 ms settling, 20 ms watched
-  std::printf("H5 column: net force / weight %.2e, creep %.2e m over 20 ms\n", rest.force_ratio,
-              rest.creep);
-  EXPECT_LT(rest.force_ratio, 1e-6);
-  EXPECT_LT(rest.creep, 1e-9);
+  expect_carried("H5 column", rest);
 }
 
 TEST(StabilityH5, PyramidBetweenWallsCarriesItsWeightWithoutCreep) {
@@ -77,10 +82,7 @@ TEST(StabilityH5, PyramidBetweenWallsCarriesItsWeightWithoutCreep) {
                  scenes::particle(1, Vec3(0, 0, r + std::sqrt(3.0) * r + 1e-6))};
   Simulation sim(s, Comm());
   const Rest rest = settle_and_watch(sim, 25000, 10000);
-  std::printf("H5 pyramid: net force / weight %.2e, creep %.2e m over 20 ms\n", rest.force_ratio,
-              rest.creep);
-  EXPECT_LT(rest.force_ratio, 1e-6);
-  EXPECT_LT(rest.creep, 1e-9);
+  expect_carried("H5 pyramid", rest);
 }
 
 TEST(StabilityH6, SpinningSphereOnThreeStopsAndStaysStopped) {
