@@ -15,6 +15,7 @@ usage: test_sweep.py REPO SEGDEM ANALYZE DECK WORKDIR
 import csv
 import os
 import shutil
+import signal
 import stat
 import subprocess
 import sys
@@ -125,10 +126,18 @@ runs = [
 for script, extra in runs:
     if os.path.exists(record):
         os.remove(record)
-    p = subprocess.run(["bash", script], capture_output=True, text=True, env=dict(dry, **extra),
-                       cwd=cwd, timeout=60)
+    # In a process group of its own, removed afterwards: nothing of the dry run may linger.
+    proc = subprocess.Popen(["bash", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=dict(dry, **extra), cwd=cwd, start_new_session=True)
+    try:
+        _, err = proc.communicate(timeout=60)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     launched = open(record).read() if os.path.exists(record) else ""
-    check(p.returncode == 0, f"{os.path.basename(script)} dry run exits 0: {p.stderr}")
+    check(proc.returncode == 0, f"{os.path.basename(script)} dry run exits 0: {err}")
     check("/opt/segdem run" in launched, f"{os.path.basename(script)} launches segdem run: {launched!r}")
     if "SWEEP" in extra:
         for o in case1["overrides"].split(";"):
