@@ -92,17 +92,21 @@ void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
 }
 
 ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
-                                      const TouchingPairs& touch, const GatherList& gather,
-                                      const WallList& walls) const {
+                                      const GatherList& gather, const WallList& walls) const {
   ParticleRecords out;
   const std::size_t n = p.n_owned;
   out.offset.assign(n + 1, 0);
   if (width_ == 0) return out;
-  // Lists of an earlier particle set (nothing computed since the last change) hold nothing.
-  const bool have_pairs = gather.offset.size() == n + 1 && touch.size() > 0;
+  // Lists of an earlier particle set (cleared since the last change) hold nothing. The store's
+  // own slots, not the pass's touching indices: they are the same after a force pass, and stay
+  // right after a re-listing renumbered the candidates.
+  const bool have_pairs = gather.offset.size() == n + 1 && !pair_slot_.empty();
   const bool have_walls = walls.offset.size() == n + 1;
+  const auto slot_of = [](const std::vector<std::int32_t>& slot, std::int32_t k) {
+    return static_cast<std::size_t>(k) < slot.size() ? slot[static_cast<std::size_t>(k)] : -1;
+  };
   const auto uw = static_cast<std::size_t>(width_);
-  out.records.reserve(2 * touch.size() + walls.touching.size()); // both owned ends, at most
+  out.records.reserve(2 * pair_holders_.size() + wall_holders_.size()); // both owned ends, at most
   for (std::size_t i = 0; i < n; ++i) {
     HistoryRecord rec{};
     rec.owner = p.id[i];
@@ -110,7 +114,7 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
       for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
         const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
         const std::int32_t c = GatherList::candidate_of(e);
-        const std::int32_t tt = touch.touching_index(c);
+        const std::int32_t tt = slot_of(pair_slot_, c);
         if (tt < 0) continue;
         const auto t = static_cast<std::size_t>(tt);
         const auto k = static_cast<std::size_t>(c);
@@ -122,7 +126,7 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
     }
     if (have_walls) {
       for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
-        const std::int32_t t = walls.slot[static_cast<std::size_t>(k)];
+        const std::int32_t t = slot_of(wall_slot_, k);
         if (t < 0) continue;
         rec.partner = wall_partner(walls.wall[static_cast<std::size_t>(k)]);
         rec.element = walls.element[static_cast<std::size_t>(k)];
@@ -135,10 +139,10 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
   return out;
 }
 
-void ContactStore::stash(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-                         const GatherList& gather, const WallList& walls) {
+void ContactStore::stash(const Particles& p, const PairList& pairs, const GatherList& gather,
+                         const WallList& walls) {
   if (stashed_) return;
-  stash_ = collect(p, pairs, touch, gather, walls);
+  stash_ = collect(p, pairs, gather, walls);
   stashed_ = true;
 }
 
@@ -214,12 +218,61 @@ void ContactStore::attach(const Particles& p, const PairList& pairs, const Gathe
   stashed_ = false;
 }
 
+void ContactStore::begin_relist(const Particles& p, const PairList& pairs,
+                                const std::vector<std::int32_t>& new_of_old) {
+  set_aside_.clear();
+  if (width_ == 0) return;
+  std::size_t kept = 0;
+  for (std::int32_t k : new_of_old) kept += k >= 0 ? 1 : 0;
+  std::vector<std::int32_t> slot(kept, -1);
+  for (std::size_t k = 0; k < pair_slot_.size() && k < new_of_old.size(); ++k) {
+    const std::int32_t s = pair_slot_[k];
+    if (s < 0) continue;
+    if (new_of_old[k] >= 0) {
+      slot[static_cast<std::size_t>(new_of_old[k])] = s;
+    } else {
+      set_aside_.push_back({p.id[static_cast<std::size_t>(pairs.a[k])],
+                            p.id[static_cast<std::size_t>(pairs.b[k])], s});
+    }
+  }
+  std::sort(set_aside_.begin(), set_aside_.end(), [](const SetAside& l, const SetAside& r) {
+    return l.a != r.a ? l.a < r.a : l.b < r.b;
+  });
+  pair_slot_ = std::move(slot);
+}
+
+void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::size_t first_new,
+                              const std::vector<std::int32_t>& wall_old_of_new) {
+  if (width_ == 0) return;
+  pair_slot_.resize(pairs.size(), -1);
+  for (std::size_t k = first_new; k < pairs.size() && !set_aside_.empty(); ++k) {
+    const SetAside key{p.id[static_cast<std::size_t>(pairs.a[k])],
+                       p.id[static_cast<std::size_t>(pairs.b[k])], 0};
+    const auto it = std::lower_bound(
+        set_aside_.begin(), set_aside_.end(), key,
+        [](const SetAside& l, const SetAside& r) { return l.a != r.a ? l.a < r.a : l.b < r.b; });
+    if (it != set_aside_.end() && it->a == key.a && it->b == key.b) pair_slot_[k] = it->slot;
+  }
+  set_aside_.clear();
+  pair_holders_.clear();
+  for (std::size_t k = 0; k < pair_slot_.size(); ++k)
+    if (pair_slot_[k] >= 0) pair_holders_.push_back(static_cast<std::int32_t>(k));
+  std::vector<std::int32_t> wall_slot(wall_old_of_new.size(), -1);
+  wall_holders_.clear();
+  for (std::size_t k = 0; k < wall_old_of_new.size(); ++k) {
+    const std::int32_t old = wall_old_of_new[k];
+    if (old < 0 || static_cast<std::size_t>(old) >= wall_slot_.size()) continue;
+    wall_slot[k] = wall_slot_[static_cast<std::size_t>(old)];
+    if (wall_slot[k] >= 0) wall_holders_.push_back(static_cast<std::int32_t>(k));
+  }
+  wall_slot_ = std::move(wall_slot);
+}
+
 std::vector<HistoryRecord> ContactStore::records(const Particles& p, const PairList& pairs,
-                                                 const TouchingPairs& touch,
                                                  const GatherList& gather,
                                                  const WallList& walls) const {
   std::vector<HistoryRecord> out =
-      stashed_ ? stash_.records : collect(p, pairs, touch, gather, walls).records;
+      stashed_ ? stash_.records : collect(p, pairs, gather, walls).records;
   std::sort(out.begin(), out.end(), record_less); // the same file on any rank count
   return out;
 }

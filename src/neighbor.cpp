@@ -54,8 +54,9 @@ struct SearchBins {
   std::vector<std::array<int, 3>> cell;
   std::vector<std::int32_t> where;
 
-  SearchBins(const Particles& p, const std::vector<double>& allow, const std::vector<double>& r_sp,
-             double skin) {
+  // Bins the particles at positions x (p.x, or their reference positions p.x_rebuild).
+  SearchBins(const Particles& p, const std::vector<Vec3>& x, const std::vector<double>& allow,
+             const std::vector<double>& r_sp, double skin) {
     const std::size_t n = p.size(), n_sp = r_sp.size();
     grid.resize(n_sp);
     cell.resize(n);
@@ -66,8 +67,8 @@ struct SearchBins {
     for (std::size_t i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(p.species[i]);
       ++count[s];
-      box_lo[s] = box_lo[s].cwiseMin(p.x[i]);
-      box_hi[s] = box_hi[s].cwiseMax(p.x[i]);
+      box_lo[s] = box_lo[s].cwiseMin(x[i]);
+      box_hi[s] = box_hi[s].cwiseMax(x[i]);
     }
     for (std::size_t s = 0; s < n_sp; ++s) {
       SpeciesGrid& g = grid[s];
@@ -101,7 +102,7 @@ struct SearchBins {
     std::vector<std::size_t> bin_of(n);
     for (std::size_t i = 0; i < n; ++i) {
       SpeciesGrid& g = grid[static_cast<std::size_t>(p.species[i])];
-      cell[i] = g.coords(p.x[i]);
+      cell[i] = g.coords(x[i]);
       bin_of[i] = g.bin(cell[i][0], cell[i][1], cell[i][2]);
       ++g.start[bin_of[i] + 1];
     }
@@ -120,9 +121,9 @@ struct SearchBins {
       SpeciesGrid& g = grid[s];
       const auto q = static_cast<std::size_t>(where[i]);
       g.slot[q] = static_cast<std::int32_t>(i);
-      g.px[q] = p.x[i][0];
-      g.py[q] = p.x[i][1];
-      g.pz[q] = p.x[i][2];
+      g.px[q] = x[i][0];
+      g.py[q] = x[i][1];
+      g.pz[q] = x[i][2];
       g.pr[q] = p.radius[i];
       g.pa[q] = allow[i];
     }
@@ -246,7 +247,7 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
     if (allow[i] < base) throw std::logic_error("build_pair_list: an allowance below the base");
     r_sp[p.species[i]] = std::max(r_sp[p.species[i]], p.radius[i]);
   }
-  const SearchBins bins(p, allow, r_sp, 2 * base);
+  const SearchBins bins(p, p.x, allow, r_sp, 2 * base);
   // Which side lists a pair, so that each is listed once and most are searched from one side
   // only: the larger allowance (its search reaches the other); at equal allowances the species
   // of larger radius (it searches the finer grid of the smaller, with fewer bins per row); in one
@@ -312,6 +313,50 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
   for (std::size_t k = 0; k < pairs.size(); ++k)
     pairs.type[k] =
         static_cast<std::uint8_t>(p.species[pairs.a[k]] * n_species + p.species[pairs.b[k]]);
+}
+
+std::size_t add_pairs_of_movers(const Particles& p, const std::vector<double>& allow,
+                                const std::vector<std::int32_t>& movers,
+                                const std::vector<std::uint8_t>& is_mover, int n_species,
+                                PairList& pairs) {
+  if (movers.empty()) return 0;
+  const auto n_sp = static_cast<std::size_t>(n_species);
+  std::vector<double> r_sp(n_sp, 0.0), a_sp(n_sp, 0.0); // per species: largest radius, allowance
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto s = static_cast<std::size_t>(p.species[i]);
+    r_sp[s] = std::max(r_sp[s], p.radius[i]);
+    a_sp[s] = std::max(a_sp[s], allow[i]);
+  }
+  // Every particle at its reference position: a pair of a mover and a particle that has not
+  // moved its allowance since its own reference is then tested exactly as a rebuild tests it.
+  // (The bins as a rebuild sizes them, for the smallest allowance: only their size depends on it.)
+  const double base = *std::min_element(allow.begin(), allow.begin() + static_cast<long>(p.size()));
+  const SearchBins bins(p, p.x_rebuild, allow, r_sp, 2 * base);
+  const std::size_t before = pairs.size();
+  for (std::int32_t mq : movers) {
+    const auto m = static_cast<std::size_t>(mq);
+    const bool ghost = m >= p.n_owned;
+    for (std::size_t sj = 0; sj < n_sp; ++sj) {
+      const SpeciesGrid& g = bins.grid[sj];
+      const double reach = p.radius[m] + r_sp[sj] + allow[m] + a_sp[sj];
+      const auto visit = [&](std::int32_t q) {
+        const std::int32_t jq = g.slot[static_cast<std::size_t>(q)];
+        const auto j = static_cast<std::size_t>(jq);
+        if (j == m || (ghost && j >= p.n_owned)) return; // itself, or neither owned here
+        if (is_mover[j] && p.id[j] < p.id[m]) return;    // two movers: the lower id lists it
+        const bool m_first = p.id[m] < p.id[j];
+        const std::int32_t a = m_first ? mq : jq, b = m_first ? jq : mq;
+        pairs.a.push_back(a);
+        pairs.b.push_back(b);
+        pairs.type.push_back(
+            static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
+                                      p.species[static_cast<std::size_t>(b)]));
+      };
+      for_each_near(g, p.x_rebuild[m], p.radius[m], allow[m], reach, false, bins.cell[m],
+                    bins.where[m], visit);
+    }
+  }
+  return pairs.size() - before;
 }
 
 void append_wall_candidates(const Particles& p, std::size_t i, const std::vector<WallSpec>& walls,

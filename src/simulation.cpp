@@ -3,6 +3,7 @@
 #include "segdem/force_pass.hpp"
 #include "segdem/neighbor.hpp"
 #include "segdem/parallel/migrate.hpp"
+#include "segdem/relist.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -114,7 +115,7 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
     return;
   }
   const CellGrid& grid = dec_.grid();
-  store_.stash(p_, pairs_, touch_, gather_, walls_);
+  store_.stash(p_, pairs_, gather_, walls_);
   p_.drop_ghosts();
   clear_lists();
   for (const NewParticle& n : fresh) {
@@ -203,19 +204,25 @@ void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
     fresh_slots.push_back(slot);
     halo_.add_recv(ghost_owner[q], slot);
   }
+  // Allowances by slot: the owned new ones go in before the ghosts, the new ghosts at the end.
+  std::vector<double> owned_allow;
   double gap = 0;
   for (std::int32_t q : fresh_slots) {
     const auto i = static_cast<std::size_t>(q);
     const double a = allowance_(p_.v[i].norm(), p_.radius[i]);
     gap = std::max(gap, a + 2 * max_allowance_);
-    if (i < p_.n_owned) allowance2_.push_back(a * a); // owned slots n0.. in order
+    if (i < p_.n_owned)
+      owned_allow.push_back(a); // owned slots n0.. in order
+    else
+      allow_.push_back(a);
   }
+  allow_.insert(allow_.begin() + static_cast<long>(n0), owned_allow.begin(), owned_allow.end());
   // The gather list takes the new candidates in, each particle's partner order kept.
   const std::size_t first_new = pairs_.size();
   add_pairs_of_new(p_, fresh_slots, gap, allowance_.r_max, materials_.n_species(), pairs_);
   extend_gather_list(p_, pairs_, first_new, gather_);
   for (std::size_t i = n0; i < p_.n_owned; ++i) {
-    append_wall_candidates(p_, i, scene_.walls, 2 * std::sqrt(allowance2_[i]), walls_);
+    append_wall_candidates(p_, i, scene_.walls, 2 * allow_[i], walls_);
     walls_.offset.push_back(static_cast<std::int32_t>(walls_.size()));
   }
   store_.grow(pairs_.size(), walls_.size());
@@ -259,14 +266,43 @@ void Simulation::kick() {
   }
 }
 
-// One collective every step, whatever this rank knows: a pending rebuild counts as an infinite
-// displacement, so no rank can skip the reduction the others enter.
-bool Simulation::rebuild_due() const {
-  double local = rebuild_pending_ ? std::numeric_limits<double>::infinity() : -1.0;
-  if (!rebuild_pending_)
-    for (std::size_t i = 0; i < p_.n_owned; ++i)
-      local = std::max(local, (p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allowance2_[i]);
-  return comm_.max(local) > 0; // one global decision, order-independent
+// One collective every step, whatever this rank knows: a pending rebuild asks for a full one,
+// so no rank can skip the reduction the others enter. A particle beyond its allowance (a mover)
+// asks for a re-listing of the movers when it keeps its owner and ghost copies (keeps_copies),
+// else for a full rebuild. Which of the two happens never changes a result, only the cost.
+Simulation::ListUpdate Simulation::list_update_due() const {
+  std::int64_t local = rebuild_pending_ ? 2 : 0;
+  if (!rebuild_pending_) {
+    // The ghosts' allowances are recomputed from their velocities: they must be current.
+    const bool can_relist =
+        relisting_ && (halo_.neighbor_ranks().empty() || ghost_fields(law_).velocity);
+    std::size_t movers = 0;
+    for (std::size_t i = 0; i < p_.n_owned; ++i) {
+      if ((p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allow_[i] * allow_[i] <= 0) continue;
+      ++movers;
+      local = std::max<std::int64_t>(local, can_relist && keeps_copies(i) ? 1 : 2);
+    }
+    // Many movers, or a long unsorted tail of re-listed pairs: a full rebuild is as cheap.
+    if (movers > p_.n_owned / 16 || pairs_.size() - pairs_.by_lower_slot > pairs_.size() / 4)
+      local = std::max<std::int64_t>(local, movers > 0 ? 2 : 0);
+  }
+  return static_cast<ListUpdate>(comm_.max(local)); // one global decision
+}
+
+// The cells whose 27-cell neighbourhood this rank owns alone (all of them on one rank): a
+// particle moving between two of them changes neither owner nor ghost copies.
+void Simulation::find_interior_cells() {
+  const CellGrid& grid = dec_.grid();
+  const int me = comm_.rank();
+  interior_.assign(static_cast<std::size_t>(grid.n_cells()), 0);
+  for (CellIndex c = 0; c < grid.n_cells(); ++c) {
+    if (dec_.owner(c) != me) continue;
+    bool alone = true;
+    grid.for_each_neighbor(grid.coords_of(c),
+                           [&](CellIndex n) { alone = alone && dec_.owner(n) == me; });
+    interior_[static_cast<std::size_t>(c)] = alone ? 1 : 0;
+  }
+  interior_version_ = dec_.version();
 }
 
 // Called on every rank when the global count is off: names the ids owned twice or by nobody.
@@ -301,7 +337,7 @@ std::string Simulation::ownership_report(std::int64_t n) const {
 void Simulation::rebuild() {
   {
     ScopedPhase t(timers_, Phase::Migrate);
-    store_.stash(p_, pairs_, touch_, gather_, walls_);
+    store_.stash(p_, pairs_, gather_, walls_);
     p_.drop_ghosts();
     clear_lists();
     check_particles(comm_, dec_.grid(), p_, step_, scene_.time.dt, scene_.neighbor.skin);
@@ -311,23 +347,69 @@ void Simulation::rebuild() {
     // Re-sort only when a tenth of the particles are out of cell order: the order is for
     // cache locality only and no result depends on it.
     sort_owned_by_cell(p_, dec_.grid(), store_.stashed(), 0.1);
-    for (std::size_t i = 0; i < p_.n_owned; ++i) p_.x_rebuild[i] = p_.x[i];
   }
   {
     ScopedPhase t(timers_, Phase::GhostBuild);
     halo_.rebuild(comm_, dec_, p_);
   }
   ScopedPhase t(timers_, Phase::Lists);
-  allow_.resize(p_.size()); // owned and ghosts: the same function of the same bits
+  if (interior_version_ != dec_.version()) find_interior_cells();
+  // Owned and ghosts: reference positions and allowances are the same function of the same
+  // bits on the owner and on every copy, so a re-listing finds the same movers everywhere.
+  for (std::size_t i = 0; i < p_.size(); ++i) p_.x_rebuild[i] = p_.x[i];
+  allow_.resize(p_.size());
   for (std::size_t i = 0; i < p_.size(); ++i) allow_[i] = allowance_(p_.v[i].norm(), p_.radius[i]);
-  allowance2_.resize(p_.n_owned);
-  for (std::size_t i = 0; i < p_.n_owned; ++i) allowance2_[i] = allow_[i] * allow_[i];
   build_pair_list(p_, allow_, allowance_.half_skin, materials_.n_species(), pairs_);
   build_wall_list(p_, scene_.walls, allow_, walls_);
   build_gather_list(p_, pairs_, gather_);
   store_.attach(p_, pairs_, gather_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
+}
+
+// Whether particle i can take a new reference position without a change of owner or ghost
+// copies: it is still in its cell, or it is owned here and moved between two cells whose
+// neighbourhoods this rank owns alone. The owner and every ghost copy decide alike: a particle
+// that is a ghost somewhere is in a cell next to another rank's, where only the first test
+// can pass, and that one reads the same bits everywhere.
+bool Simulation::keeps_copies(std::size_t i) const {
+  const CellGrid& grid = dec_.grid();
+  const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
+  if (from == to) return true;
+  return i < p_.n_owned && grid.inside(to) && interior_[grid.index(from)] &&
+         interior_[grid.index(to)];
+}
+
+// The movers, owned and ghosts (the ghosts were refreshed this step), get a new reference
+// position and allowance and their candidates are found again; everything else stays. With
+// them go the particles that have moved half their allowance and keep their copies: each
+// falling particle would otherwise ask for its own re-listing, and a stream of a few hundred
+// would re-list every step. (A mover beyond its allowance was cleared by list_update_due() on
+// its owner.)
+void Simulation::relist_movers() {
+  ScopedPhase t(timers_, Phase::Lists);
+  std::vector<std::int32_t> movers;
+  std::vector<std::uint8_t> is_mover(p_.size(), 0);
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double d2 = (p_.x[i] - p_.x_rebuild[i]).squaredNorm(), a2 = allow_[i] * allow_[i];
+    if (4 * d2 <= a2) continue; // not half way yet
+    if (d2 <= a2 && !keeps_copies(i)) continue;
+    movers.push_back(static_cast<std::int32_t>(i));
+    is_mover[i] = 1;
+    p_.x_rebuild[i] = p_.x[i];
+    allow_[i] = allowance_(p_.v[i].norm(), p_.radius[i]);
+  }
+  const std::vector<std::int32_t> new_of_old = kept_pairs(is_mover, pairs_);
+  store_.begin_relist(p_, pairs_, new_of_old);
+  drop_pairs(new_of_old, pairs_);
+  remap_gather_list(new_of_old, gather_);
+  const std::size_t first_new = pairs_.size();
+  add_pairs_of_movers(p_, allow_, movers, is_mover, materials_.n_species(), pairs_);
+  extend_gather_list(p_, pairs_, first_new, gather_);
+  std::vector<std::int32_t> wall_old_of_new;
+  relist_walls(p_, scene_.walls, allow_, is_mover, walls_, wall_old_of_new);
+  store_.end_relist(p_, pairs_, first_new, wall_old_of_new);
+  ++relists_;
 }
 
 void Simulation::set_cell_owners(std::vector<int> owner) {
@@ -409,7 +491,7 @@ void Simulation::compute_forces() {
 void Simulation::prime_forces() {
   if (primed_) return;
   primed_ = true;
-  if (rebuild_due()) rebuild();
+  if (list_update_due() != ListUpdate::None) rebuild();
   compute_forces();
   if (const int w = store_.width(); w > 0) {
     for (std::size_t t = 0; t < touch_.size(); ++t) std::fill_n(store_.pair_history(t), w, 0.0);
@@ -431,15 +513,19 @@ void Simulation::step() {
     ScopedPhase t(timers_, Phase::Integrate);
     kick_drift();
   }
-  bool rebuilt = false;
+  ListUpdate update = ListUpdate::None;
   {
     ScopedPhase t(timers_, Phase::Neighbor);
-    rebuilt = rebuild_due();
+    update = list_update_due();
   }
-  if (rebuilt) rebuild();
-  if (!rebuilt) { // a rebuild brings fresh ghosts; otherwise refresh them
-    ScopedPhase t(timers_, Phase::Halo);
-    halo_.refresh(comm_, p_);
+  if (update == ListUpdate::Full) {
+    rebuild(); // brings fresh ghosts
+  } else {
+    {
+      ScopedPhase t(timers_, Phase::Halo);
+      halo_.refresh(comm_, p_);
+    }
+    if (update == ListUpdate::Movers) relist_movers(); // needs the ghosts' new positions
   }
   compute_forces();
   {
@@ -476,7 +562,7 @@ GlobalStats Simulation::stats() const {
 }
 
 std::vector<HistoryRecord> Simulation::history() const {
-  return store_.records(p_, pairs_, touch_, gather_, walls_);
+  return store_.records(p_, pairs_, gather_, walls_);
 }
 
 void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t expected,

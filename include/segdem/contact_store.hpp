@@ -44,8 +44,8 @@ public:
   // --- rebuilds, insertions, migration, checkpoints -----------------------------------------
   // Takes the history out of the lists into per-particle records (once: a second call before
   // the next attach() keeps the first). Call before the particle slots change.
-  void stash(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-             const GatherList& gather, const WallList& walls);
+  void stash(const Particles& p, const PairList& pairs, const GatherList& gather,
+             const WallList& walls);
   // The stashed records, aligned with the owned slots, each particle's pair records in ascending
   // partner id (attach() relies on it); migration and sorting move them along in that order.
   ParticleRecords& stashed() { return stash_; }
@@ -61,16 +61,24 @@ public:
     pair_slot_.resize(n_pairs, -1);
     wall_slot_.resize(n_walls, -1);
   }
+  // Re-listing the movers (relist.hpp), around the change of the candidate list: before it,
+  // begin_relist() moves each kept candidate's history to its new index (new_of_old) and sets
+  // the history of the removed ones aside under their ids; after the movers' candidates were
+  // appended from `first_new` on, end_relist() gives each of them the history set aside under
+  // its ids, and the walls theirs through the new wall list's old index (-1: new).
+  void begin_relist(const Particles& p, const PairList& pairs,
+                    const std::vector<std::int32_t>& new_of_old);
+  void end_relist(const Particles& p, const PairList& pairs, std::size_t first_new,
+                  const std::vector<std::int32_t>& wall_old_of_new);
   // Every touching contact's record, one per owned member (for checkpoints).
   std::vector<HistoryRecord> records(const Particles& p, const PairList& pairs,
-                                     const TouchingPairs& touch, const GatherList& gather,
-                                     const WallList& walls) const;
+                                     const GatherList& gather, const WallList& walls) const;
 
   std::size_t bytes() const;
 
 private:
-  ParticleRecords collect(const Particles& p, const PairList& pairs, const TouchingPairs& touch,
-                          const GatherList& gather, const WallList& walls) const;
+  ParticleRecords collect(const Particles& p, const PairList& pairs, const GatherList& gather,
+                          const WallList& walls) const;
   // New touching [t0, t1) get their history from `hist` into `spare`.
   static void carry(int width, const std::vector<std::int32_t>& touching, std::size_t t0,
                     std::size_t t1, const std::vector<std::int32_t>& slot,
@@ -88,6 +96,11 @@ private:
   std::vector<double> pair_hist_, pair_spare_, wall_hist_, wall_spare_;
   ParticleRecords stash_;
   bool stashed_ = false;
+  struct SetAside {
+    ParticleId a, b;   // the pair's ids, a < b
+    std::int32_t slot; // its history in pair_hist_
+  };
+  std::vector<SetAside> set_aside_; // between begin_relist() and end_relist()
 };
 
 } // namespace segdem

@@ -38,6 +38,14 @@ struct AllowanceRule {
 // smallest, half the skin) with at least one owned member, oriented by id, each once.
 void build_pair_list(const Particles& p, const std::vector<double>& allow, double base,
                      int n_species, PairList& pairs);
+// Appends the candidates of the movers (slots in `movers`, flagged in is_mover by slot): every
+// particle j closer to a mover m than r_m + r_j + a_m + a_j, both at their reference positions
+// p.x_rebuild (the movers' just reset), at least one of the two owned, a pair of two movers
+// once. The caller has dropped the movers' old candidates. Returns how many it added.
+std::size_t add_pairs_of_movers(const Particles& p, const std::vector<double>& allow,
+                                const std::vector<std::int32_t>& movers,
+                                const std::vector<std::uint8_t>& is_mover, int n_species,
+                                PairList& pairs);
 // Owned particles within twice their allowance of each wall.
 void build_wall_list(const Particles& p, const std::vector<WallSpec>& walls,
                      const std::vector<double>& allow, WallList& list);

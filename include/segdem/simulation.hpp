@@ -78,6 +78,10 @@ public:
   const PhaseTimers& timers() const { return timers_; }
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  // Re-listings of the movers (relist.hpp) instead of full rebuilds; set_relisting(false) makes
+  // every list update a full rebuild (the results are bitwise the same).
+  std::int64_t relists() const { return relists_; }
+  void set_relisting(bool on) { relisting_ = on; }
   std::int64_t list_insertions() const { return list_insertions_; }
   // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
   PairKernel pair_kernel() const { return kernel_; }
@@ -104,8 +108,12 @@ private:
   void feed_event();
   void kick_drift();
   void kick();
-  bool rebuild_due() const; // collective
+  enum class ListUpdate { None = 0, Movers = 1, Full = 2 };
+  ListUpdate list_update_due() const; // collective
   void rebuild();
+  void relist_movers();
+  void find_interior_cells();
+  bool keeps_copies(std::size_t i) const;
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
   void compute_forces();
   std::string ownership_report(std::int64_t n) const; // collective
@@ -136,9 +144,13 @@ private:
   std::int64_t pack_shortfall_ = 0;
   std::int64_t rebuilds_ = 0;
   std::int64_t list_insertions_ = 0; // feed events added to the lists without a rebuild
-  // Per owned particle: how far (squared) it may move from x_rebuild before the lists expire.
-  std::vector<double> allowance2_;
-  std::vector<double> allow_; // allowance of every particle here (owned and ghosts) at the rebuild
+  std::int64_t relists_ = 0;
+  bool relisting_ = true;
+  // How far each particle here (owned and ghosts) may move from x_rebuild before its
+  // candidates expire.
+  std::vector<double> allow_;
+  std::vector<std::uint8_t> interior_; // by cell: its neighbourhood is this rank's alone
+  std::int64_t interior_version_ = -1; // the map version interior_ was made for
   AllowanceRule allowance_;
   double max_allowance_ = 0;
   bool rebuild_pending_ = true;

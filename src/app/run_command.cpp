@@ -523,7 +523,8 @@ int run(const RunOptions& opt, const Comm& comm) {
   if (comm.is_root()) {
     print_feed_report(sim, log);
     log << "performance: " << progress.ns_per_particle_step()
-        << " ns per particle-step (core time), " << sim.rebuilds() << " neighbour rebuilds, "
+        << " ns per particle-step (core time), " << sim.rebuilds() << " neighbour rebuilds and "
+        << sim.relists() << " re-listings of the movers, "
         << (sim.particles_expected() > 0
                 ? static_cast<double>(memory) / static_cast<double>(sim.particles_expected())
                 : 0.0)

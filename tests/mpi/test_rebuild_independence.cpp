@@ -2,10 +2,12 @@
 // computed: only touching pairs enter the sums, in partner-id order, and history travels by
 // partner id. So the same pour onto a bed, run with skins of 0.1, 0.25, 0.5 and 1.0 mm (from a
 // rebuild every step or two to one every few dozen, with feed events joining the lists in
-// between), and with the scalar and the 4-wide SIMD pair pass, must end in exactly the same bits
+// between), with only the movers re-listed or every list update a full rebuild, and with the
+// scalar and the 4-wide SIMD pair pass, must end in exactly the same bits
 // on any number of ranks. A contact missed between rebuilds, a history lost or misfiled when a
 // feed event joins the lists, or a lane of the SIMD pass that rounds differently would each
-// show here as a difference.
+// show here as a difference, and so would a re-listing that misses a mover's partner or gives
+// a re-listed contact the wrong history.
 #include "segdem/simulation.hpp"
 #include "state_compare.hpp"
 #include "test_scenes.hpp"
@@ -70,42 +72,62 @@ Scene pour_scene(double skin) {
 
 struct Outcome {
   std::vector<StateRecord> state;
-  std::int64_t rebuilds = 0, list_insertions = 0, pair_contacts = 0;
+  std::int64_t rebuilds = 0, relists = 0, list_insertions = 0, pair_contacts = 0;
 };
 
-Outcome run(double skin, const char* kernel, std::int64_t steps) {
+Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting = true) {
   const Comm world(MPI_COMM_WORLD);
   Simulation sim(pour_scene(skin), world);
   select_pair_kernel(sim, kernel, false);
+  sim.set_relisting(relisting);
   sim.run_steps(steps);
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
   o.rebuilds = sim.rebuilds();
+  o.relists = sim.relists();
   o.list_insertions = world.sum(sim.list_insertions());
   o.pair_contacts = sim.stats().pair_contacts;
   if (world.is_root())
-    std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld feed events joined "
-                "the lists, %lld pair contacts\n",
+    std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld re-listings of the "
+                "movers, %lld feed events joined the lists, %lld pair contacts\n",
                 skin * 1e3, kernel, o.state.size(), static_cast<long long>(o.rebuilds),
-                static_cast<long long>(o.list_insertions), static_cast<long long>(o.pair_contacts));
+                static_cast<long long>(o.relists), static_cast<long long>(o.list_insertions),
+                static_cast<long long>(o.pair_contacts));
   return o;
 }
 
 constexpr std::int64_t kSteps = 3500; // the feed starts at step 1000
+// Long enough for the bed to settle into ~1,200 contacts, so that thousands of touching
+// contacts of re-listed particles carry their history across a re-listing.
+constexpr std::int64_t kSettledSteps = 12000;
 
 TEST(RebuildIndependence, SkinsGiveIdenticalBits) {
   const Outcome ref = run(0.5e-3, "scalar", kSteps);
   ASSERT_GT(ref.state.size(), 500u) << "the feed should have added particles";
   ASSERT_GT(ref.pair_contacts, 20) << "the pour should be in contact";
-  std::int64_t most = 0, fewest = ref.rebuilds;
+  std::int64_t most = 0, fewest = ref.rebuilds + ref.relists;
   for (double skin : {0.1e-3, 0.25e-3, 1.0e-3}) {
     const Outcome o = run(skin, "scalar", kSteps);
     EXPECT_EQ(segdem::test::first_difference(ref.state, o.state), "") << "skin " << skin;
-    most = std::max(most, o.rebuilds);
-    fewest = std::min(fewest, o.rebuilds);
+    most = std::max(most, o.rebuilds + o.relists);
+    fewest = std::min(fewest, o.rebuilds + o.relists);
   }
   EXPECT_GT(most, 2 * fewest) << "the skins should rebuild on very different schedules";
   EXPECT_GT(ref.list_insertions, 0) << "feed events should join the lists without a rebuild";
+}
+
+// The falling stream and the creeping bed are re-listed mover by mover; with re-listing off
+// every one of those list updates is a full rebuild (re-sort, migration, new halo). Same bits,
+// on any rank count.
+TEST(RebuildIndependence, RelistingTheMoversGivesIdenticalBits) {
+  const Outcome full = run(0.5e-3, "scalar", kSettledSteps, false);
+  const Outcome relisted = run(0.5e-3, "scalar", kSettledSteps, true);
+  EXPECT_EQ(full.relists, 0);
+  EXPECT_GT(relisted.relists, 10) << "the stream should be re-listed mover by mover";
+  EXPECT_LT(relisted.rebuilds, full.rebuilds);
+  EXPECT_EQ(segdem::test::first_difference(full.state, relisted.state), "");
+  EXPECT_EQ(full.pair_contacts, relisted.pair_contacts);
+  EXPECT_GT(relisted.pair_contacts, 1000) << "the bed should have settled into contact";
 }
 
 TEST(RebuildIndependence, ScalarAndSimdPassesGiveIdenticalBits) {

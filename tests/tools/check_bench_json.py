@@ -31,6 +31,9 @@ def main():
              1e-6 * t["ns_per_particle_step_core"], f"{window}: core = ranks x wall")
         need(t["rebuilds"] >= 0 and abs(t["rebuilds_per_1000_steps"] - 1000 * t["rebuilds"] /
                                         n_steps) < 1e-6, f"{window}.rebuilds_per_1000_steps")
+        need(t["full_rebuilds"] >= 0 and t["relists"] >= 0 and
+             t["rebuilds"] == t["full_rebuilds"] + t["relists"],
+             f"{window}: rebuilds = full_rebuilds + relists")
         cost = t["rebuild_cost_force_passes"]
         need(cost is not None and cost >= 0 and (t["rebuilds"] == 0 or cost > 0),
              f"{window}.rebuild_cost_force_passes = {cost}")

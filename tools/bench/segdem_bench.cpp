@@ -28,11 +28,11 @@ constexpr std::int64_t kMaxSteps = 1'000'000'000'000; // far beyond any benchmar
 // The figures of one measured window (settle/fill or timed), as printed and as JSON.
 struct Figures {
   std::string label;
-  std::int64_t particles = 0, steps = 0, rebuilds = 0;
+  std::int64_t particles = 0, steps = 0, rebuilds = 0, relists = 0; // full, movers only
   int ranks = 1;
   double wall_s = 0, wall_ns = 0, core_ns = 0, bytes_per_particle = 0;
-  double rebuilds_per_1000 = 0;
-  double rebuild_cost_force_passes = 0; // (migrate+ghost build+lists)/rebuild over force pass
+  double rebuilds_per_1000 = 0;         // both kinds
+  double rebuild_cost_force_passes = 0; // (migrate+ghost build+lists)/update over force pass
   std::int64_t pair_contacts = 0, wall_contacts = 0;
   double kinetic_energy = 0, max_overlap_ratio = 0;
   std::int64_t owned_max = 0, owned_min = 0, ghosts_max = 0;
@@ -47,7 +47,8 @@ double seconds(const double* phase, std::initializer_list<Phase> ps) {
 }
 
 Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& before,
-                std::int64_t rebuilds_before, double wall, std::int64_t steps, const char* label) {
+                std::int64_t rebuilds_before, std::int64_t relists_before, double wall,
+                std::int64_t steps, const char* label) {
   Figures f;
   f.label = label;
   const GlobalStats g = sim.stats();
@@ -78,11 +79,13 @@ Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& befo
     f.phase_ns[k] = phase[k] * 1e9 / ps;
   }
   f.rebuilds = sim.rebuilds() - rebuilds_before;
-  f.rebuilds_per_1000 = steps > 0 ? 1000.0 * static_cast<double>(f.rebuilds) / steps : 0.0;
+  f.relists = sim.relists() - relists_before;
+  const std::int64_t updates = f.rebuilds + f.relists;
+  f.rebuilds_per_1000 = steps > 0 ? 1000.0 * static_cast<double>(updates) / steps : 0.0;
   const double rebuild_s = seconds(phase, {Phase::Migrate, Phase::GhostBuild, Phase::Lists});
   const double force_s = seconds(phase, {Phase::PairForces, Phase::WallForces, Phase::Gather});
-  if (f.rebuilds > 0 && force_s > 0)
-    f.rebuild_cost_force_passes = (rebuild_s / static_cast<double>(f.rebuilds)) /
+  if (updates > 0 && force_s > 0)
+    f.rebuild_cost_force_passes = (rebuild_s / static_cast<double>(updates)) /
                                   (force_s / static_cast<double>(std::max<std::int64_t>(steps, 1)));
   return f;
 }
@@ -104,8 +107,10 @@ void print(const Figures& f) {
               static_cast<long long>(f.owned_min));
   std::printf("halo ghosts per rank max/mean  %10lld / %.1f\n",
               static_cast<long long>(f.ghosts_max), f.ghosts_mean);
-  std::printf("neighbour rebuilds             %10lld   (%.2f per 1000 steps)\n",
-              static_cast<long long>(f.rebuilds), f.rebuilds_per_1000);
+  std::printf("neighbour rebuilds             %10lld   (%.2f per 1000 steps: %lld full, %lld "
+              "re-listings of the movers)\n",
+              static_cast<long long>(f.rebuilds + f.relists), f.rebuilds_per_1000,
+              static_cast<long long>(f.rebuilds), static_cast<long long>(f.relists));
   std::printf("rebuild cost                   %10.2f   force passes per rebuild "
               "((migrate+ghost build+lists) / (pair+wall+gather))\n",
               f.rebuild_cost_force_passes);
@@ -121,7 +126,8 @@ std::string json(const Figures& f) {
     << ", \"wall_seconds\": " << json_number(f.wall_s)
     << ", \"ns_per_particle_step_wall\": " << json_number(f.wall_ns)
     << ", \"ns_per_particle_step_core\": " << json_number(f.core_ns)
-    << ", \"rebuilds\": " << f.rebuilds
+    << ", \"rebuilds\": " << f.rebuilds + f.relists << ", \"full_rebuilds\": " << f.rebuilds
+    << ", \"relists\": " << f.relists
     << ", \"rebuilds_per_1000_steps\": " << json_number(f.rebuilds_per_1000)
     << ", \"rebuild_cost_force_passes\": " << json_number(f.rebuild_cost_force_passes)
     << ", \"bytes_per_particle\": " << json_number(f.bytes_per_particle)
@@ -157,6 +163,10 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "timed steps")->check(CLI::Range(std::int64_t{1}, kMaxSteps));
   app.add_option("--set", sets, "deck override key=value (repeatable)");
   app.add_option("--json", json_path, "also write the figures to this file as JSON");
+  bool full_rebuilds = false;
+  app.add_flag("--full-rebuilds", full_rebuilds,
+               "never re-list only the movers: every list update is a full rebuild (bitwise the "
+               "same results; for comparing the cost)");
   std::string kernel = "auto";
   app.add_option("--pair-kernel", kernel,
                  "pair pass: auto (SIMD where the CPU allows), simd or scalar; all give bitwise "
@@ -170,6 +180,7 @@ int main(int argc, char** argv) {
       const Scene scene = read_deck(deck, sets);
       Simulation sim(scene, comm);
       select_pair_kernel(sim, kernel, comm.is_root());
+      sim.set_relisting(!full_rebuilds);
       if (sim.pack_shortfall() > 0 && comm.is_root())
         std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
                      static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
@@ -181,14 +192,15 @@ int main(int argc, char** argv) {
       std::vector<Figures> windows;
       if (settle > 0)
         windows.push_back(
-            measure(sim, comm, PhaseTimers{}, 0, settle_wall, settle, "settle/fill phase"));
+            measure(sim, comm, PhaseTimers{}, 0, 0, settle_wall, settle, "settle/fill phase"));
       const PhaseTimers before = sim.timers();
-      const std::int64_t rebuilds_before = sim.rebuilds();
+      const std::int64_t rebuilds_before = sim.rebuilds(), relists_before = sim.relists();
       const auto t1 = std::chrono::steady_clock::now();
       sim.run_steps(steps);
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      windows.push_back(measure(sim, comm, before, rebuilds_before, wall, steps, "timed phase"));
+      windows.push_back(
+          measure(sim, comm, before, rebuilds_before, relists_before, wall, steps, "timed phase"));
       if (comm.is_root()) {
         for (const Figures& f : windows) print(f);
         if (!json_path.empty()) {
