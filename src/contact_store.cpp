@@ -58,7 +58,10 @@ void ContactStore::carry(int w, const std::vector<std::int32_t>& touching, std::
                          std::size_t t1, const std::vector<std::int32_t>& slot,
                          const std::vector<double>& hist, std::vector<double>& spare) {
   const auto uw = static_cast<std::size_t>(w);
-  if (spare.size() < t1 * uw) spare.resize(t1 * uw); // keeps its capacity from pass to pass
+  if (spare.size() < t1 * uw) { // keeps its capacity from pass to pass
+    reserve_gently(spare, t1 * uw);
+    spare.resize(t1 * uw);
+  }
   carry_any(uw, std::make_index_sequence<static_cast<std::size_t>(kMaxHistory)>{}, touching, t0, t1,
             slot, hist.data(), spare.data());
 }
@@ -80,12 +83,14 @@ void ContactStore::carry_pairs(const std::vector<std::int32_t>& touching, std::s
 
 void ContactStore::end_pairs(const std::vector<std::int32_t>& touching) {
   if (width_ == 0) return;
+  reserve_gently(pair_spare_, touching.size() * static_cast<std::size_t>(width_));
   pair_spare_.resize(touching.size() * static_cast<std::size_t>(width_));
   finish(touching, pair_slot_, pair_holders_, pair_hist_, pair_spare_);
 }
 
 void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
   if (width_ == 0) return;
+  reserve_gently(wall_spare_, touching.size() * static_cast<std::size_t>(width_));
   wall_spare_.resize(touching.size() * static_cast<std::size_t>(width_));
   carry(width_, touching, 0, touching.size(), wall_slot_, wall_hist_, wall_spare_);
   finish(touching, wall_slot_, wall_holders_, wall_hist_, wall_spare_);
@@ -244,6 +249,7 @@ void ContactStore::begin_relist(const Particles& p, const PairList& pairs,
 void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::size_t first_new,
                               const std::vector<std::int32_t>& wall_old_of_new) {
   if (width_ == 0) return;
+  reserve_gently(pair_slot_, pairs.size());
   pair_slot_.resize(pairs.size(), -1);
   for (std::size_t k = first_new; k < pairs.size() && !set_aside_.empty(); ++k) {
     const SetAside key{p.id[static_cast<std::size_t>(pairs.a[k])],

@@ -300,6 +300,7 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
   for (std::size_t k = 0; k < a.size(); ++k)
     ++start[static_cast<std::size_t>(std::min(a[k], b[k])) + 1];
   for (std::size_t i = 0; i < p.size(); ++i) start[i + 1] += start[i];
+    std::fprintf(stderr, "build: a %zu cap %zu -> ", a.size(), pairs.a.capacity());
   pairs.a.resize(a.size());
   pairs.b.resize(b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -346,11 +347,9 @@ std::size_t add_pairs_of_movers(const Particles& p, const std::vector<double>& a
         if (is_mover[j] && p.id[j] < p.id[m]) return;    // two movers: the lower id lists it
         const bool m_first = p.id[m] < p.id[j];
         const std::int32_t a = m_first ? mq : jq, b = m_first ? jq : mq;
-        pairs.a.push_back(a);
-        pairs.b.push_back(b);
-        pairs.type.push_back(
-            static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
-                                      p.species[static_cast<std::size_t>(b)]));
+        pairs.push(a, b,
+                   static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
+                                             p.species[static_cast<std::size_t>(b)]));
       };
       for_each_near(g, p.x_rebuild[m], p.radius[m], allow[m], reach, false, bins.cell[m],
                     bins.where[m], visit);
@@ -363,6 +362,8 @@ void append_wall_candidates(const Particles& p, std::size_t i, const std::vector
                             double reach, WallList& list) {
   for (std::size_t w = 0; w < walls.size(); ++w) {
     if (!wall_contact(walls[w].shape, p.x[i], p.radius[i] + reach)) continue;
+    for (auto* v : {&list.particle, &list.wall, &list.element, &list.slot})
+      reserve_gently(*v, v->size() + 1);
     list.particle.push_back(static_cast<std::int32_t>(i));
     list.wall.push_back(static_cast<std::int32_t>(w));
     list.element.push_back(0); // analytic walls are one element
@@ -407,11 +408,9 @@ std::size_t add_pairs_of_new(const Particles& p, const std::vector<std::int32_t>
       const bool i_first = p.id[i] < p.id[j];
       const auto a = static_cast<std::int32_t>(i_first ? i : j);
       const auto b = static_cast<std::int32_t>(i_first ? j : i);
-      pairs.a.push_back(a);
-      pairs.b.push_back(b);
-      pairs.type.push_back(
-          static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
-                                    p.species[static_cast<std::size_t>(b)]));
+      pairs.push(a, b,
+                 static_cast<std::uint8_t>(p.species[static_cast<std::size_t>(a)] * n_species +
+                                           p.species[static_cast<std::size_t>(b)]));
     }
   }
   return pairs.size() - before;

@@ -51,7 +51,9 @@ void remap_gather_list(const std::vector<std::int32_t>& new_of_old, GatherList& 
 void relist_walls(const Particles& p, const std::vector<WallSpec>& walls,
                   const std::vector<double>& allow, const std::vector<std::uint8_t>& is_mover,
                   WallList& list, std::vector<std::int32_t>& old_of_new) {
-  WallList out;
+  WallList out; // about as long as the old list: room for it and an eighth more
+  for (auto* v : {&out.particle, &out.wall, &out.element})
+    v->reserve(list.size() + list.size() / 8 + 8);
   out.offset.assign(p.n_owned + 1, 0);
   old_of_new.clear();
   for (std::size_t i = 0; i < p.n_owned; ++i) {

@@ -465,6 +465,7 @@ void Simulation::compute_forces() {
           evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, t0, t1, dt, kernel_, fs);
         };
         touch_.pair.clear();
+        reserve_gently(touch_.slot, pairs_.size());
         touch_.slot.resize(pairs_.size());
         // Candidates an insertion appended are outside the blocks' order: they go first.
         pairs_of(pairs_.by_lower_slot, pairs_.size());

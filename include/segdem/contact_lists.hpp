@@ -13,6 +13,14 @@
 
 namespace segdem {
 
+// Makes room for n elements; when it must grow, by an eighth beyond n, not the doubling of
+// push_back or resize: the lists grow a little at a time (feed events, re-listings, a pass with
+// a few more contacts than the last), and their capacity is what the memory figure counts.
+template <class V>
+void reserve_gently(V& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 8);
+}
+
 // Contact history as it travels with a particle (migration, insertion, checkpoints): the state
 // of the contact (owner, partner), partner < 0 meaning wall -(partner + 1), with `element` the
 // part of that wall (0 for the analytic walls; a triangle of a mesh later). Values are in the
@@ -55,6 +63,15 @@ struct PairList {
     b.clear();
     type.clear();
     by_lower_slot = 0;
+  }
+  // Appends a candidate after the ordered ones (an insertion or a re-listing).
+  void push(std::int32_t lo_id_slot, std::int32_t hi_id_slot, std::uint8_t species_pair) {
+    reserve_gently(a, a.size() + 1);
+    reserve_gently(b, b.size() + 1);
+    reserve_gently(type, type.size() + 1);
+    a.push_back(lo_id_slot);
+    b.push_back(hi_id_slot);
+    type.push_back(species_pair);
   }
 };
 

@@ -58,6 +58,8 @@ public:
               const WallList& walls);
   // New candidates appended to the lists (incremental insertion): they start without history.
   void grow(std::size_t n_pairs, std::size_t n_walls) {
+    reserve_gently(pair_slot_, n_pairs);
+    reserve_gently(wall_slot_, n_walls);
     pair_slot_.resize(n_pairs, -1);
     wall_slot_.resize(n_walls, -1);
   }

@@ -52,6 +52,7 @@ inline std::pair<std::size_t, std::size_t>
 find_touching_pairs(const Particles& p, const PairList& pairs, std::size_t k0, std::size_t k1,
                     ContactStore& store, TouchingPairs& touch) {
   const std::size_t t0 = touch.pair.size();
+  reserve_gently(touch.pair, t0 + (k1 - k0));
   touch.pair.resize(t0 + (k1 - k0));
   std::size_t n = t0;
   for (std::size_t k = k0; k < k1; ++k) {
@@ -68,7 +69,10 @@ find_touching_pairs(const Particles& p, const PairList& pairs, std::size_t k0, s
   }
   touch.pair.resize(n);
   store.carry_pairs(touch.pair, t0, n);
-  if (touch.result.size() < n + 1) touch.result.resize(n + 1); // result[0] stays zero
+  if (touch.result.size() < n + 1) { // result[0] stays zero
+    reserve_gently(touch.result, n + 1);
+    touch.result.resize(n + 1);
+  }
   return {t0, n};
 }
 
