@@ -300,7 +300,6 @@ void build_pair_list(const Particles& p, const std::vector<double>& allow, doubl
   for (std::size_t k = 0; k < a.size(); ++k)
     ++start[static_cast<std::size_t>(std::min(a[k], b[k])) + 1];
   for (std::size_t i = 0; i < p.size(); ++i) start[i + 1] += start[i];
-    std::fprintf(stderr, "build: a %zu cap %zu -> ", a.size(), pairs.a.capacity());
   pairs.a.resize(a.size());
   pairs.b.resize(b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {

@@ -77,7 +77,7 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
     const Vec3T<T> dv = xb - xa;
     const T dist = lane_sqrt(dot(dv, dv));
     ContactKinematicsT<T> k;
-    k.n = dv / dist;
+    k.n = (T(1.0) / dist) * dv; // one division, not three
     k.delta = (r_a + r_b) - dist;
     k.arm_i = r_a - T(0.5) * k.delta;
     k.arm_j = r_b - T(0.5) * k.delta;

@@ -44,7 +44,9 @@ struct TangentialMindlinPolicy {
     const T limit = c.mu * f_limit; // Coulomb force
     const T dt_max = c.slip_ratio * delta;
     const T len = lane_sqrt(dot(delta_t, delta_t));
-    const Vec3T<T> dir = delta_t / len; // not finite where len == 0: masked below
+    // Not finite where len == 0: masked below. (Divisions are the slowest step of the pass:
+    // one reciprocal and products where the same divisor recurs.)
+    const Vec3T<T> dir = (T(1.0) / len) * delta_t;
 
     // Gross sliding: Coulomb force, no damping, history truncated to the slip limit.
     auto sliding = len >= dt_max;
@@ -53,12 +55,13 @@ struct TangentialMindlinPolicy {
 
     // Sticking: Mindlin's partial slip with tangent-stiffness damping, then the safety clip
     // (physics.md 1.4.6). Not finite where sliding (sqrt of a negative): masked below.
-    const T x = len / dt_max;
+    const T inv_dt_max = T(1.0) / dt_max;
+    const T x = len * inv_dt_max;
     const T s = lane_sqrt(T(1.0) - x);
     const T one_minus_x_15 = (T(1.0) - x) * s;
     const T f_spring = spring * (T(1.0) - one_minus_x_15);
     const Vec3T<T> f_elastic = (-f_spring) * dir;
-    const Vec3T<T> f_damp = ((-c.damp_t) * lane_sqrt(f_cn * s / dt_max)) * u_t;
+    const Vec3T<T> f_damp = ((-c.damp_t) * lane_sqrt(f_cn * s * inv_dt_max)) * u_t;
     Vec3T<T> f = f_elastic + f_damp;
     const T mag2 = dot(f, f);
     f = select(mag2 > limit * limit, (limit / lane_sqrt(mag2)) * f, f);
