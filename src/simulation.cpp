@@ -268,8 +268,9 @@ void Simulation::kick() {
 
 // One collective every step, whatever this rank knows: a pending rebuild asks for a full one,
 // so no rank can skip the reduction the others enter. A particle beyond its allowance (a mover)
-// asks for a re-listing of the movers when it keeps its owner and ghost copies (keeps_copies),
-// else for a full rebuild. Which of the two happens never changes a result, only the cost.
+// asks for a re-listing of the movers when it keeps its owner and ghost copies (keeps_copies,
+// keeps_halo), else for a full rebuild. Which of the two happens never changes a result, only the
+// cost.
 Simulation::ListUpdate Simulation::list_update_due() const {
   std::int64_t local = rebuild_pending_ ? 2 : 0;
   if (!rebuild_pending_) {
@@ -280,7 +281,8 @@ Simulation::ListUpdate Simulation::list_update_due() const {
     for (std::size_t i = 0; i < p_.n_owned; ++i) {
       if ((p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allow_[i] * allow_[i] <= 0) continue;
       ++movers;
-      local = std::max<std::int64_t>(local, can_relist && keeps_copies(i) ? 1 : 2);
+      local =
+          std::max<std::int64_t>(local, can_relist && (keeps_copies(i) || keeps_halo(i)) ? 1 : 2);
     }
     // Many movers, or a long unsorted tail of re-listed pairs: a full rebuild is as cheap.
     if (movers > p_.n_owned / 16 || pairs_.size() - pairs_.by_lower_slot > pairs_.size() / 4)
@@ -378,6 +380,27 @@ bool Simulation::keeps_copies(std::size_t i) const {
   if (from == to) return true;
   return i < p_.n_owned && grid.inside(to) && interior_[grid.index(from)] &&
          interior_[grid.index(to)];
+}
+
+// Whether owned particle i moved to a cell of this rank with the same ranks around it as its
+// old cell: the halo sends it to the same ranks, so its ghost copies stay where they are. Only
+// the owner can judge this (a copy does not know the map around its owner's cells), so only a
+// mover beyond its allowance, which every copy re-lists anyway, may use it.
+bool Simulation::keeps_halo(std::size_t i) const {
+  const CellGrid& grid = dec_.grid();
+  const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
+  if (i >= p_.n_owned || !grid.inside(to) || dec_.owner(grid.index(to)) != comm_.rank())
+    return false;
+  const auto ranks_around = [&](const std::array<int, 3>& c) {
+    std::vector<int> r;
+    grid.for_each_neighbor(c, [&](CellIndex n) {
+      const int o = dec_.owner(n);
+      if (o != comm_.rank() && std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
+    });
+    std::sort(r.begin(), r.end());
+    return r;
+  };
+  return ranks_around(from) == ranks_around(to);
 }
 
 // The movers, owned and ghosts (the ghosts were refreshed this step), get a new reference

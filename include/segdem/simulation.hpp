@@ -114,6 +114,7 @@ private:
   void relist_movers();
   void find_interior_cells();
   bool keeps_copies(std::size_t i) const;
+  bool keeps_halo(std::size_t i) const;
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
   void compute_forces();
   std::string ownership_report(std::int64_t n) const; // collective
