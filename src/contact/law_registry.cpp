@@ -1,6 +1,10 @@
 #include "segdem/contact/law_registry.hpp"
 
+#include <optional>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace segdem {
 
@@ -30,24 +34,75 @@ std::string describe(const ContactSpec& spec) {
          " rolling=" + name(spec.rolling);
 }
 
+namespace {
+
+// The models a compiled law implements, read off its policy types.
+template <class Law>
+ContactSpec models_of() {
+  ContactSpec s;
+  s.normal = std::is_same_v<typename Law::NormalPolicy, NormalHertzDampedPolicy>
+                 ? NormalModel::HertzDamped
+                 : NormalModel::Hertz;
+  s.tangential = std::is_same_v<typename Law::TangentialPolicy, TangentialMindlinPolicy>
+                     ? TangentialModel::Mindlin
+                     : TangentialModel::Off;
+  s.rolling = std::is_same_v<typename Law::RollingPolicy, RollingConstantTorquePolicy>
+                  ? RollingModel::ConstantTorque
+                  : RollingModel::Off;
+  return s;
+}
+
+template <class Law>
+bool implements(const ContactSpec& spec) {
+  const ContactSpec m = models_of<Law>();
+  return m.normal == spec.normal && m.tangential == spec.tangential && m.rolling == spec.rolling;
+}
+
+// The alternative of AnyContactLaw whose models are the scene's, if there is one.
+template <std::size_t... I>
+std::optional<AnyContactLaw> pick(const ContactSpec& spec, std::index_sequence<I...>) {
+  std::optional<AnyContactLaw> law;
+  ((implements<std::variant_alternative_t<I, AnyContactLaw>>(spec) && !law
+        ? void(law = with_options<std::variant_alternative_t<I, AnyContactLaw>>(spec))
+        : void()),
+   ...);
+  return law;
+}
+
+template <std::size_t... I>
+std::vector<ContactSpec> all_models(std::index_sequence<I...>) {
+  return {models_of<std::variant_alternative_t<I, AnyContactLaw>>()...};
+}
+
+constexpr auto kLaws = std::make_index_sequence<std::variant_size_v<AnyContactLaw>>{};
+
+} // namespace
+
+bool is_compiled_law(const ContactSpec& spec) {
+  return pick(spec, kLaws).has_value();
+}
+
+std::string compiled_laws() {
+  std::string out;
+  for (const ContactSpec& m : all_models(kLaws)) {
+    if (!out.empty()) out += "; ";
+    out += describe(m);
+  }
+  return out;
+}
+
+std::string unsupported_law_message(const ContactSpec& spec) {
+  std::string why;
+  if (spec.rolling != RollingModel::Off && spec.tangential == TangentialModel::Off)
+    why = " (rolling friction needs tangential friction: set contact.tangential = \"mindlin\" or "
+          "contact.rolling.model = \"off\")";
+  return "the contact law " + describe(spec) + " is not one of the compiled laws" + why +
+         "; compiled: " + compiled_laws();
+}
+
 AnyContactLaw make_contact_law(const ContactSpec& spec) {
-  const bool damped = spec.normal == NormalModel::HertzDamped;
-  const bool mindlin = spec.tangential == TangentialModel::Mindlin;
-  const bool rolling = spec.rolling == RollingModel::ConstantTorque;
-  if (!mindlin && !rolling) {
-    return damped ? with_options<LawHertzDamped>(spec) : with_options<LawHertzElastic>(spec);
-  }
-  if (mindlin && !rolling) {
-    return damped ? with_options<LawDampedMindlin>(spec) : with_options<LawHertzMindlin>(spec);
-  }
-  if (mindlin && rolling) {
-    return damped ? with_options<LawDampedMindlinRolling>(spec)
-                  : with_options<LawHertzMindlinRolling>(spec);
-  }
-  throw std::invalid_argument(
-      "unsupported contact law combination (" + describe(spec) +
-      "): rolling friction needs tangential friction; set "
-      "contact.tangential = \"mindlin\" or contact.rolling.model = \"off\"");
+  if (std::optional<AnyContactLaw> law = pick(spec, kLaws)) return *law;
+  throw std::invalid_argument(unsupported_law_message(spec));
 }
 
 int history_size(const AnyContactLaw& law) {

@@ -4,6 +4,7 @@
 
 #include "deck_geometry.hpp"
 #include "deck_internal.hpp"
+#include "segdem/contact/law_registry.hpp"
 #include "segdem/materials.hpp"
 
 #include <cerrno>
@@ -124,6 +125,9 @@ void read_contact(const Table& root, Scene& s) {
   c.friction_normal = t.choice("friction_normal", kFrictionNormals, FrictionNormal::Elastic);
   c.wall_material = t.choice("wall_material", kWallMaterials, WallMaterial::SameAsParticles);
   read_rolling(t, c);
+  // `check` refuses what `run` cannot build (the law is chosen from the registry at set-up).
+  if (!is_compiled_law(c))
+    t.fail_value(t.has("tangential") ? "tangential" : "normal", unsupported_law_message(c));
 }
 
 // dt above 0.5 t_R(min) is an error unless allowed; above 0.2 t_R(min) a warning.

@@ -256,6 +256,13 @@ std::vector<BadCase> bad_cases() {
                               "expected dt <= 0.5 t_R(min)", "time.allow_large_dt = true"}),
       file("dt_bad_string", {"dt_bad_string.toml:42:6:", "time.dt = \"fast\"",
                              "expected a time step in s (> 0) or \"auto\""}),
+      // The registry's compiled laws, named; rolling is on by default.
+      file("rolling_without_tangential",
+           {"rolling_without_tangential.toml:24:14:", "contact.tangential = \"off\"",
+            "tangential=off rolling=constant_torque is not one of the compiled laws",
+            "rolling friction needs tangential friction",
+            "compiled: normal=hertz tangential=off rolling=off;",
+            "normal=hertz_damped tangential=mindlin rolling=constant_torque"}),
       file("unknown_contact_model",
            {"unknown_contact_model.toml:23:10:", "contact.normal = \"hooke\"",
             "expected one of \"hertz_damped\" or \"hertz\""}),

@@ -40,8 +40,15 @@ inline constexpr int kMaxHistory = detail::LawTraits<AnyContactLaw>::kMaxHistory
 static_assert(kMaxHistory == LawDampedMindlinRolling::kHistory,
               "the paper's full law should be the widest; check a new law's history width");
 
-// Throws std::invalid_argument naming the combination when it is not in the list.
+// The scene's law. Throws std::invalid_argument with unsupported_law_message() when its
+// combination of models is not in the list.
 AnyContactLaw make_contact_law(const ContactSpec& spec);
+// Whether the combination of models is one of AnyContactLaw's alternatives.
+bool is_compiled_law(const ContactSpec& spec);
+// "normal=hertz tangential=off rolling=off; ..." - every compiled combination, in list order.
+std::string compiled_laws();
+// Names the combination, why it is missing where that is known, and the compiled ones.
+std::string unsupported_law_message(const ContactSpec& spec);
 // "hertz_damped + mindlin + constant_torque", for logs.
 std::string describe(const ContactSpec& spec);
 int history_size(const AnyContactLaw& law);
