@@ -281,6 +281,10 @@ Simulation::ListUpdate Simulation::list_update_due() const {
     for (std::size_t i = 0; i < p_.n_owned; ++i) {
       if ((p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allow_[i] * allow_[i] <= 0) continue;
       ++movers;
+      if (!p_.x[i].allFinite()) { // a full rebuild's check names it (no cell to look up)
+        local = 2;
+        continue;
+      }
       local =
           std::max<std::int64_t>(local, can_relist && (keeps_copies(i) || keeps_halo(i)) ? 1 : 2);
     }
@@ -369,6 +373,14 @@ void Simulation::rebuild() {
   rebuild_pending_ = false;
 }
 
+// Whether two cells are the same or neighbours. A particle that crossed more than one cell since
+// its reference position is left to a full rebuild, whose check reports it as lost.
+bool Simulation::next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b) {
+  for (int d = 0; d < 3; ++d)
+    if (a[d] - b[d] > 1 || b[d] - a[d] > 1) return false;
+  return true;
+}
+
 // Whether particle i can take a new reference position without a change of owner or ghost
 // copies: it is still in its cell, or it is owned here and moved between two cells whose
 // neighbourhoods this rank owns alone. The owner and every ghost copy decide alike: a particle
@@ -378,18 +390,20 @@ bool Simulation::keeps_copies(std::size_t i) const {
   const CellGrid& grid = dec_.grid();
   const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
   if (from == to) return true;
-  return i < p_.n_owned && grid.inside(to) && interior_[grid.index(from)] &&
+  return i < p_.n_owned && next_cells(from, to) && grid.inside(to) && interior_[grid.index(from)] &&
          interior_[grid.index(to)];
 }
 
 // Whether owned particle i moved to a cell of this rank with the same ranks around it as its
-// old cell: the halo sends it to the same ranks, so its ghost copies stay where they are. Only
-// the owner can judge this (a copy does not know the map around its owner's cells), so only a
-// mover beyond its allowance, which every copy re-lists anyway, may use it.
+// old cell: the halo sends it to the same ranks, so its ghost copies stay where they are. A
+// copy judges a particle half way through its allowance by keeps_copies() alone (its owner
+// must decide alike), so only a mover beyond its allowance, which every copy re-lists anyway,
+// may use this.
 bool Simulation::keeps_halo(std::size_t i) const {
   const CellGrid& grid = dec_.grid();
   const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
-  if (i >= p_.n_owned || !grid.inside(to) || dec_.owner(grid.index(to)) != comm_.rank())
+  if (i >= p_.n_owned || !next_cells(from, to) || !grid.inside(to) ||
+      dec_.owner(grid.index(to)) != comm_.rank())
     return false;
   const auto ranks_around = [&](const std::array<int, 3>& c) {
     std::vector<int> r;

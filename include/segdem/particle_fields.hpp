@@ -104,7 +104,8 @@ inline constexpr unsigned kState = kGhosted | kMigrated | kCheckpointed;
 
 // The registry. Order = checkpoint / snapshot column order and packed-record order.
 // (Ghosts do not carry force, torque or x_rebuild: the force pass writes owned particles only,
-// and the rebuild test reads x_rebuild of owned particles only.)
+// and each rank sets a ghost's x_rebuild itself, to its position when the halo is built and at
+// a re-listing, the same bits as its owner's.)
 inline constexpr auto kParticleFields = std::make_tuple(
     field("id", "id", nullptr, field_flags::kState | kSnapshotted | kPerParticle, &Particles::id),
     field("species", "species", nullptr, field_flags::kState | kSnapshotted | kPerParticle,

@@ -22,7 +22,7 @@ struct Particles {
   std::vector<Vec3> omega;     // angular velocity
   std::vector<Vec3> f;         // force (owned only; ghosts carry stale values)
   std::vector<Vec3> torque;
-  std::vector<Vec3> x_rebuild; // position at the last neighbour rebuild (owned)
+  std::vector<Vec3> x_rebuild; // reference position of the lists (rebuild or re-listing)
   std::vector<int> contacts;   // contacts in the last force pass (pairs + walls)
   std::size_t n_owned = 0;
 

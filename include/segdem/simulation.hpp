@@ -17,6 +17,7 @@
 #include "segdem/scene.hpp"
 #include "segdem/timers.hpp"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -115,6 +116,7 @@ private:
   void find_interior_cells();
   bool keeps_copies(std::size_t i) const;
   bool keeps_halo(std::size_t i) const;
+  static bool next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b);
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
   void compute_forces();
   std::string ownership_report(std::int64_t n) const; // collective

@@ -36,9 +36,21 @@ std::string describe(const ContactSpec& spec) {
 
 namespace {
 
-// The models a compiled law implements, read off its policy types.
+// The models a compiled law implements, read off its policy types (a policy added to the list
+// must be named here too, or this fails to compile rather than misfiling it).
 template <class Law>
 ContactSpec models_of() {
+  using N = typename Law::NormalPolicy;
+  using T = typename Law::TangentialPolicy;
+  using R = typename Law::RollingPolicy;
+  static_assert(std::is_same_v<N, NormalHertzPolicy> || std::is_same_v<N, NormalHertzDampedPolicy>,
+                "models_of: name the new normal policy's NormalModel");
+  static_assert(std::is_same_v<T, TangentialOffPolicy> ||
+                    std::is_same_v<T, TangentialMindlinPolicy>,
+                "models_of: name the new tangential policy's TangentialModel");
+  static_assert(std::is_same_v<R, RollingOffPolicy> ||
+                    std::is_same_v<R, RollingConstantTorquePolicy>,
+                "models_of: name the new rolling policy's RollingModel");
   ContactSpec s;
   s.normal = std::is_same_v<typename Law::NormalPolicy, NormalHertzDampedPolicy>
                  ? NormalModel::HertzDamped

@@ -623,3 +623,42 @@ TEST(LossError, FastParticleCrossesCells) {
     }
   }
 }
+
+// The same jump among enough still particles that a full rebuild is not chosen for the many
+// movers alone: the jump must still reach the loss check (a re-listing of the movers takes only
+// a particle that stayed within one cell of its reference; on one rank every cell is interior).
+TEST(LossError, FastParticleCrossesCellsAmongStillOnes) {
+  Scene s = scenes::paper_scene(1e-5, 1.0);
+  s.name = "loss-bed";
+  for (int q = 0; q < 8; ++q)
+    for (int k = 0; k < 8; ++k)
+      s.particles.push_back(
+          scenes::particle(0, Vec3(-0.06 + 0.015 * q, 0.03 + 0.004 * (k % 2), 0.01 + 0.01 * k)));
+  const auto lost = static_cast<ParticleId>(s.particles.size());
+  s.particles.push_back(scenes::particle(1, Vec3(-0.015, -0.0101, 0.0031), Vec3(4000, 0, 0)));
+  const Comm world(MPI_COMM_WORLD);
+  bool caught = false;
+  std::string message, other;
+  try {
+    Simulation sim(s, world);
+    sim.run_steps(20);
+  } catch (const LostParticleError& e) {
+    caught = true;
+    message = e.what();
+  } catch (const std::exception& e) {
+    other = e.what();
+  }
+  EXPECT_TRUE(other.empty()) << "unexpected error: " << other;
+  const std::vector<int> caught_all = world.all_gather(caught ? 1 : 0);
+  for (int r = 0; r < world.size(); ++r)
+    EXPECT_EQ(caught_all[r], 1) << "rank " << r << " did not get a LostParticleError";
+  // Caught at its jump (7 cells in the first step), not later when it leaves the domain.
+  const bool names =
+      message.find("particle id " + std::to_string(lost) + " at step 0:") != std::string::npos &&
+      message.find("crossed 7 cells") != std::string::npos;
+  if (!message.empty()) EXPECT_TRUE(names) << message;
+  const std::vector<int> named = world.all_gather(names ? 1 : 0);
+  int named_by = 0;
+  for (int n : named) named_by += n;
+  EXPECT_EQ(named_by, 1) << "exactly the owner names the lost particle";
+}
