@@ -295,20 +295,15 @@ Simulation::ListUpdate Simulation::list_update_due() const {
   return static_cast<ListUpdate>(comm_.max(local)); // one global decision
 }
 
-// The cells whose 27-cell neighbourhood this rank owns alone (all of them on one rank): a
-// particle moving between two of them changes neither owner nor ghost copies.
-void Simulation::find_interior_cells() {
-  const CellGrid& grid = dec_.grid();
-  const int me = comm_.rank();
-  interior_.assign(static_cast<std::size_t>(grid.n_cells()), 0);
-  for (CellIndex c = 0; c < grid.n_cells(); ++c) {
-    if (dec_.owner(c) != me) continue;
-    bool alone = true;
-    grid.for_each_neighbor(grid.coords_of(c),
-                           [&](CellIndex n) { alone = alone && dec_.owner(n) == me; });
-    interior_[static_cast<std::size_t>(c)] = alone ? 1 : 0;
-  }
-  interior_version_ = dec_.version();
+// The other ranks that own a cell next to cell c: where the halo sends a particle of c.
+std::vector<int> Simulation::ranks_around(const std::array<int, 3>& c) const {
+  std::vector<int> r;
+  dec_.grid().for_each_neighbor(c, [&](CellIndex n) {
+    const int o = dec_.owner(n);
+    if (o != comm_.rank() && std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
+  });
+  std::sort(r.begin(), r.end());
+  return r;
 }
 
 // Called on every rank when the global count is off: names the ids owned twice or by nobody.
@@ -359,7 +354,6 @@ void Simulation::rebuild() {
     halo_.rebuild(comm_, dec_, p_);
   }
   ScopedPhase t(timers_, Phase::Lists);
-  if (interior_version_ != dec_.version()) find_interior_cells();
   // Owned and ghosts: reference positions and allowances are the same function of the same
   // bits on the owner and on every copy, so a re-listing finds the same movers everywhere.
   for (std::size_t i = 0; i < p_.size(); ++i) p_.x_rebuild[i] = p_.x[i];
@@ -390,8 +384,9 @@ bool Simulation::keeps_copies(std::size_t i) const {
   const CellGrid& grid = dec_.grid();
   const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
   if (from == to) return true;
-  return i < p_.n_owned && next_cells(from, to) && grid.inside(to) && interior_[grid.index(from)] &&
-         interior_[grid.index(to)];
+  return i < p_.n_owned && next_cells(from, to) && grid.inside(to) &&
+         dec_.owner(grid.index(to)) == comm_.rank() && ranks_around(from).empty() &&
+         ranks_around(to).empty();
 }
 
 // Whether owned particle i moved to a cell of this rank with the same ranks around it as its
@@ -405,15 +400,6 @@ bool Simulation::keeps_halo(std::size_t i) const {
   if (i >= p_.n_owned || !next_cells(from, to) || !grid.inside(to) ||
       dec_.owner(grid.index(to)) != comm_.rank())
     return false;
-  const auto ranks_around = [&](const std::array<int, 3>& c) {
-    std::vector<int> r;
-    grid.for_each_neighbor(c, [&](CellIndex n) {
-      const int o = dec_.owner(n);
-      if (o != comm_.rank() && std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
-    });
-    std::sort(r.begin(), r.end());
-    return r;
-  };
   return ranks_around(from) == ranks_around(to);
 }
 

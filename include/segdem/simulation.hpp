@@ -113,7 +113,7 @@ private:
   ListUpdate list_update_due() const; // collective
   void rebuild();
   void relist_movers();
-  void find_interior_cells();
+  std::vector<int> ranks_around(const std::array<int, 3>& cell) const;
   bool keeps_copies(std::size_t i) const;
   bool keeps_halo(std::size_t i) const;
   static bool next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b);
@@ -152,8 +152,6 @@ private:
   // How far each particle here (owned and ghosts) may move from x_rebuild before its
   // candidates expire.
   std::vector<double> allow_;
-  std::vector<std::uint8_t> interior_; // by cell: its neighbourhood is this rank's alone
-  std::int64_t interior_version_ = -1; // the map version interior_ was made for
   AllowanceRule allowance_;
   double max_allowance_ = 0;
   bool rebuild_pending_ = true;

@@ -554,6 +554,21 @@ TEST(Rebalance, NewNeighbourRanks) {
   if (world_size() > 1) EXPECT_GT(r.rank_changes, 0) << "the new map must move particles";
 }
 
+// Runs 20 steps of the scene; true when they end in a LostParticleError (its text in `message`),
+// any other error's text in `other`.
+bool run_until_lost(const Scene& s, const Comm& comm, std::string& message, std::string& other) {
+  try {
+    Simulation sim(s, comm);
+    sim.run_steps(20);
+  } catch (const LostParticleError& e) {
+    message = e.what();
+    return true;
+  } catch (const std::exception& e) {
+    other = e.what();
+  }
+  return false;
+}
+
 // 5. The loss error: one particle launched so fast it crosses seven cells in its first step
 // (across the x = 0 cut of 2 and 4 ranks). At the next rebuild the loss check must stop the
 // run on every rank (a rank that did not throw would hang in its next collective), with the
@@ -573,17 +588,7 @@ TEST(LossError, FastParticleCrossesCells) {
   const Comm world(MPI_COMM_WORLD);
   RankZeroComm solo;
   auto run = [&](const Comm& comm, std::string& message, std::string& other) {
-    bool caught = false;
-    try {
-      Simulation sim(s, comm);
-      sim.run_steps(20);
-    } catch (const LostParticleError& e) {
-      caught = true;
-      message = e.what();
-    } catch (const std::exception& e) {
-      other = e.what();
-    }
-    return caught;
+    return run_until_lost(s, comm, message, other);
   };
   std::string message, other;
   const bool caught = run(world, message, other);
@@ -637,17 +642,8 @@ TEST(LossError, FastParticleCrossesCellsAmongStillOnes) {
   const auto lost = static_cast<ParticleId>(s.particles.size());
   s.particles.push_back(scenes::particle(1, Vec3(-0.015, -0.0101, 0.0031), Vec3(4000, 0, 0)));
   const Comm world(MPI_COMM_WORLD);
-  bool caught = false;
   std::string message, other;
-  try {
-    Simulation sim(s, world);
-    sim.run_steps(20);
-  } catch (const LostParticleError& e) {
-    caught = true;
-    message = e.what();
-  } catch (const std::exception& e) {
-    other = e.what();
-  }
+  const bool caught = run_until_lost(s, world, message, other);
   EXPECT_TRUE(other.empty()) << "unexpected error: " << other;
   const std::vector<int> caught_all = world.all_gather(caught ? 1 : 0);
   for (int r = 0; r < world.size(); ++r)
