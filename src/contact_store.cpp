@@ -76,16 +76,39 @@ void ContactStore::finish(const std::vector<std::int32_t>& touching,
   hist.swap(spare);
 }
 
-void ContactStore::carry_pairs(const std::vector<std::int32_t>& touching, std::size_t t0,
-                               std::size_t t1) {
-  if (width_ > 0) carry(width_, touching, t0, t1, pair_slot_, pair_hist_, pair_spare_);
+void ContactStore::pair_begins(std::size_t k) {
+  const auto uw = static_cast<std::size_t>(width_);
+  std::int32_t s;
+  if (!pair_free_.empty()) {
+    s = pair_free_.back();
+    pair_free_.pop_back();
+  } else {
+    s = static_cast<std::int32_t>(pair_hist_.size() / uw);
+    reserve_gently(pair_hist_, pair_hist_.size() + uw);
+    pair_hist_.resize(pair_hist_.size() + uw);
+  }
+  std::fill_n(&pair_hist_[static_cast<std::size_t>(s) * uw], uw, 0.0);
+  pair_slot_[k] = s;
 }
 
-void ContactStore::end_pairs(const std::vector<std::int32_t>& touching) {
-  if (width_ == 0) return;
-  reserve_gently(pair_spare_, touching.size() * static_cast<std::size_t>(width_));
-  pair_spare_.resize(touching.size() * static_cast<std::size_t>(width_));
-  finish(touching, pair_slot_, pair_holders_, pair_hist_, pair_spare_);
+void ContactStore::order_pair_slots() {
+  const auto uw = static_cast<std::size_t>(width_);
+  std::vector<double> hist;
+  reserve_gently(hist, pair_hist_.size() - pair_free_.size() * uw);
+  for (std::int32_t& s : pair_slot_) {
+    if (s < 0) continue;
+    const auto from =
+        pair_hist_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(s) * uw);
+    s = static_cast<std::int32_t>(hist.size() / uw);
+    hist.insert(hist.end(), from, from + static_cast<std::ptrdiff_t>(uw));
+  }
+  pair_hist_.swap(hist);
+  pair_free_.clear();
+}
+
+void ContactStore::pair_ends(std::size_t k) {
+  pair_free_.push_back(pair_slot_[k]);
+  pair_slot_[k] = -1;
 }
 
 void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
@@ -111,7 +134,8 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
     return static_cast<std::size_t>(k) < slot.size() ? slot[static_cast<std::size_t>(k)] : -1;
   };
   const auto uw = static_cast<std::size_t>(width_);
-  out.records.reserve(2 * pair_holders_.size() + wall_holders_.size()); // both owned ends, at most
+  const std::size_t held = pair_hist_.size() / uw - pair_free_.size();
+  out.records.reserve(2 * held + wall_holders_.size()); // both owned ends, at most
   for (std::size_t i = 0; i < n; ++i) {
     HistoryRecord rec{};
     rec.owner = p.id[i];
@@ -182,14 +206,13 @@ void ContactStore::attach(const Particles& p, const PairList& pairs, const Gathe
   const auto uw = static_cast<std::size_t>(width_);
   pair_slot_.assign(pairs.size(), -1);
   wall_slot_.assign(walls.size(), -1);
-  pair_holders_.clear();
+  pair_free_.clear();
   wall_holders_.clear();
   pair_hist_.clear();
   wall_hist_.clear();
   if (width_ > 0 && stashed_) {
     const auto take = [&](std::size_t k, const HistoryRecord& rec) {
-      pair_slot_[k] = static_cast<std::int32_t>(pair_holders_.size());
-      pair_holders_.push_back(static_cast<std::int32_t>(k));
+      pair_slot_[k] = static_cast<std::int32_t>(pair_hist_.size() / uw);
       pair_hist_.insert(pair_hist_.end(), rec.value, rec.value + uw);
     };
     // A pair's record comes from its `a` end when a is owned here, else from b. Each owned
@@ -221,6 +244,7 @@ void ContactStore::attach(const Particles& p, const PairList& pairs, const Gathe
   }
   stash_ = ParticleRecords{}; // give the memory back: records exist only during a rebuild
   stashed_ = false;
+  if (width_ > 0) order_pair_slots(); // taken in gather order above
 }
 
 void ContactStore::begin_relist(const Particles& p, const PairList& pairs,
@@ -257,12 +281,13 @@ void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::si
     const auto it = std::lower_bound(
         set_aside_.begin(), set_aside_.end(), key,
         [](const SetAside& l, const SetAside& r) { return l.a != r.a ? l.a < r.a : l.b < r.b; });
-    if (it != set_aside_.end() && it->a == key.a && it->b == key.b) pair_slot_[k] = it->slot;
+    if (it != set_aside_.end() && it->a == key.a && it->b == key.b) {
+      pair_slot_[k] = it->slot;
+      it->slot = -1; // taken
+    }
   }
-  set_aside_.clear();
-  pair_holders_.clear();
-  for (std::size_t k = 0; k < pair_slot_.size(); ++k)
-    if (pair_slot_[k] >= 0) pair_holders_.push_back(static_cast<std::int32_t>(k));
+  set_aside_.clear(); // the rest are no candidates any more, so they cannot touch
+  order_pair_slots(); // and frees their slots
   std::vector<std::int32_t> wall_slot(wall_old_of_new.size(), -1);
   wall_holders_.clear();
   for (std::size_t k = 0; k < wall_old_of_new.size(); ++k) {
@@ -285,8 +310,8 @@ std::vector<HistoryRecord> ContactStore::records(const Particles& p, const PairL
 
 std::size_t ContactStore::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(pair_slot_) + b(wall_slot_) + b(pair_holders_) + b(wall_holders_) + b(pair_hist_) +
-         b(pair_spare_) + b(wall_hist_) + b(wall_spare_) + b(stash_.offset) + b(stash_.records);
+  return b(pair_slot_) + b(wall_slot_) + b(pair_free_) + b(wall_holders_) + b(pair_hist_) +
+         b(wall_hist_) + b(wall_spare_) + b(stash_.offset) + b(stash_.records);
 }
 
 } // namespace segdem

@@ -10,18 +10,18 @@ namespace segdem {
 void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
                    const WallList& walls, const Vec3& gravity, std::size_t i0, std::size_t i1) {
   static constexpr double kSign[2] = {-1.0, 1.0}; // by side: b receives -F, a receives +F
-  const PairResult* result = touch.result.data() + 1;
+  const PairResult* result = touch.result.data();
   for (std::size_t i = i0; i < i1; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     int n = 0;
     for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
       const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
       const std::int32_t slot = touch.slot[static_cast<std::size_t>(GatherList::candidate_of(e))];
-      const PairResult& r = result[slot]; // slot -1: the zero record
+      const PairResult& r = result[slot]; // slot 0: the zero record
       const int side = e & 1;
       f += kSign[side] * r.force_a;
       t += r.torque[static_cast<std::size_t>(1 - side)];
-      n += slot >= 0 ? 1 : 0;
+      n += slot > 0 ? 1 : 0;
     }
     for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
       const std::int32_t c = walls.slot[static_cast<std::size_t>(k)];

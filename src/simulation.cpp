@@ -467,41 +467,25 @@ void Simulation::balance() {
   rebalance_events_.push_back(event);
 }
 
-// Walls first (they are few), then the pairs block by block: a block's candidates are
-// tested, its touching contacts evaluated and its particles gathered while all of it is in
-// cache. Neither the blocks nor the kernel's batches change a result: each contact is
-// evaluated on its own, and each particle sums in the canonical order of its gather list.
+// Walls first (they are few), then the pairs (pair_pass, force_pass.hpp).
 void Simulation::compute_forces() {
   ForceStats fs;
   const double dt = scene_.time.dt;
   const bool rigid = scene_.contact.wall_material == WallMaterial::Rigid;
-  constexpr std::size_t kBlock = 256; // owned particles: ~1000 candidates, ~40 KB of results
   std::visit(
       [&](const auto& law) {
         {
           ScopedPhase t(timers_, Phase::WallForces);
           compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
         }
-        const auto pairs_of = [&](std::size_t k0, std::size_t k1) {
-          ScopedPhase t(timers_, Phase::PairForces);
-          const auto [t0, t1] = find_touching_pairs(p_, pairs_, k0, k1, store_, touch_);
-          evaluate_pair_range(law, materials_, p_, pairs_, store_, touch_, t0, t1, dt, kernel_, fs);
-        };
-        touch_.pair.clear();
-        reserve_gently(touch_.slot, pairs_.size());
-        touch_.slot.resize(pairs_.size());
-        // Candidates an insertion appended are outside the blocks' order: they go first.
-        pairs_of(pairs_.by_lower_slot, pairs_.size());
-        for_each_pair_block(pairs_, p_.n_owned, kBlock,
-                            [&](std::size_t i0, std::size_t i1, std::size_t k0, std::size_t k1) {
-                              pairs_of(k0, k1);
-                              ScopedPhase t(timers_, Phase::Gather);
-                              gather_forces(p_, touch_, gather_, walls_, scene_.gravity, i0, i1);
-                            });
-        store_.end_pairs(touch_.pair);
+        pair_pass(law, materials_, p_, pairs_, gather_, walls_, store_, touch_, scene_.gravity, dt,
+                  kernel_, fs, [&](PairPassPart part, const auto& f) {
+                    ScopedPhase t(timers_,
+                                  part == PairPassPart::Gather ? Phase::Gather : Phase::PairForces);
+                    f();
+                  });
       },
       law_);
-  fs.pair_contacts = count_pair_contacts(p_, pairs_, touch_);
   max_overlap_ratio_ = fs.max_overlap_ratio;
   pair_contacts_ = fs.pair_contacts;
   wall_contacts_ = fs.wall_contacts;
@@ -518,7 +502,8 @@ void Simulation::prime_forces() {
   if (list_update_due() != ListUpdate::None) rebuild();
   compute_forces();
   if (const int w = store_.width(); w > 0) {
-    for (std::size_t t = 0; t < touch_.size(); ++t) std::fill_n(store_.pair_history(t), w, 0.0);
+    for (std::int32_t k : touch_.pair)
+      std::fill_n(store_.pair_history_of(static_cast<std::size_t>(k)), w, 0.0);
     for (std::size_t t = 0; t < walls_.touching.size(); ++t)
       std::fill_n(store_.wall_history(t), w, 0.0);
   }

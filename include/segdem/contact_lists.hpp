@@ -7,6 +7,7 @@
 #include "segdem/contact/law_registry.hpp"
 #include "segdem/types.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -84,19 +85,72 @@ struct PairResult {
 };
 static_assert(sizeof(PairResult) == 9 * sizeof(double), "PairResult must be nine packed doubles");
 
-// The candidates that touch in this force pass (ascending candidate index) and their results;
-// `slot` maps every candidate of that pass to its touching index t, or -1. The results of t are
-// result[t + 1]; result[0] stays zero, so the gather reads it for a candidate that does not
-// touch instead of branching (adding a zero leaves every sum bitwise as it is: a sum that starts
-// at +0 is never -0, and x + (+-0) = x for every other x).
+// The force pass works in blocks of kPairBlock owned particles by slot (force_pass.hpp); a
+// pair belongs to the block of its lower slot.
+inline constexpr std::size_t kPairBlock = 256;
+// A pair's results are read by the gathers of its two ends' blocks. In the cell order nearly
+// every pair has its other end a ghost or an owned particle less than kResultWindow blocks
+// later (98 % of them on the settled bed): such a "near" pair is read for the last time by the
+// gather of block B + kResultWindow - 1 at the latest, B its own block. So results are held in
+// a ring that the pass reuses, not one record per touching pair for the whole pass.
+inline constexpr std::size_t kResultWindow = 12;
+
+// The candidates that touch in this force pass (in pass order: the appended tail, then the
+// blocks) and where their results are. `slot` maps every candidate of the pass to its
+// result's index in `result`, or 0 if it does not touch: result[0] stays zero, so the gather
+// reads it instead of branching (adding a zero leaves every sum bitwise as it is: a sum that
+// starts at +0 is never -0, and x + (+-0) = x for every other x).
+// `result` is [0] zero, then the ring of `ring_size` records, then the overflow, kept for the
+// whole pass. Block B writes its near pairs' results into the ring after those of block B - 1,
+// over blocks B - kResultWindow and before; the tail's, the far pairs' and whatever finds the
+// ring full go to the overflow. The ring is sized from the last pass, so nothing depends on
+// the sizing but memory.
 struct TouchingPairs {
   std::vector<std::int32_t> pair;
   std::vector<std::int32_t> slot;
   std::vector<PairResult> result{PairResult::zero()}; // (Eigen leaves {} uninitialised)
+  std::size_t ring_size = 0;
+  std::size_t ring_next = 0;                // the next ring record, 0 .. ring_size - 1
+  std::size_t ring_written = 0;             // ring records written in this pass
+  std::vector<std::size_t> block_start;     // ring_written when each block began
+  std::vector<std::size_t> block_near;      // near touching pairs of each block
+  std::size_t overflow_end = 1;             // next free overflow record
+  std::size_t ring_limit = ~std::size_t{0}; // the most records the ring may get (tests)
   std::size_t size() const { return pair.size(); }
-  // Candidates appended since the pass (an insertion) have not touched yet.
-  std::int32_t touching_index(std::int32_t k) const {
-    return static_cast<std::size_t>(k) < slot.size() ? slot[static_cast<std::size_t>(k)] : -1;
+  std::size_t overflow_first() const { return 1 + ring_size; }
+  // Sizes the ring from the last pass (the most near results of kResultWindow blocks in a
+  // row) and empties the overflow. Gives back the memory of a pass that needed much more (the
+  // first has no ring yet; a bed that lost contacts).
+  void begin_pass(std::size_t n_candidates, std::size_t n_owned) {
+    pair.clear();
+    reserve_gently(slot, n_candidates);
+    slot.resize(n_candidates);
+    const std::size_t overflow_used = overflow_end - overflow_first();
+    std::size_t most = 0, sum = 0;
+    for (std::size_t b = 0; b < block_near.size(); ++b) {
+      sum += block_near[b] - (b >= kResultWindow ? block_near[b - kResultWindow] : 0);
+      most = std::max(most, sum);
+    }
+    ring_size = std::min(ring_limit, most + most / 8 + 16);
+    ring_next = ring_written = 0;
+    const std::size_t n_blocks = (n_owned + kPairBlock - 1) / kPairBlock;
+    block_start.assign(n_blocks, 0);
+    block_near.assign(n_blocks, 0);
+    overflow_end = overflow_first();
+    const std::size_t expected = overflow_end + overflow_used + overflow_used / 8;
+    if (result.capacity() > expected + expected / 4 + 64) std::vector<PairResult>().swap(result);
+    if (result.size() < overflow_end) {
+      reserve_gently(result, overflow_end);
+      result.resize(overflow_end);
+    }
+    result[0] = PairResult::zero();
+  }
+  // Room for the overflow records placed so far.
+  void make_room() {
+    if (result.size() < overflow_end) {
+      reserve_gently(result, overflow_end);
+      result.resize(overflow_end);
+    }
   }
 };
 

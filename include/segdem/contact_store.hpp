@@ -26,19 +26,24 @@ public:
   int width() const { return width_; }
 
   // --- the force pass ---------------------------------------------------------------------
-  // The pairs are found and evaluated in pieces (blocks of particles): for each piece,
-  // carry_pairs() for its new touching contacts [t0, t1) of `touching` gives each the history
-  // it had in the last pass (or from the last rebuild) and a contact that begins zeros; then
-  // end_pairs(): every candidate that no longer touches loses its history.
-  void carry_pairs(const std::vector<std::int32_t>& touching, std::size_t t0, std::size_t t1);
-  void end_pairs(const std::vector<std::int32_t>& touching);
-  // Before end_pairs(): the history of this pass, touching index t at
-  // [t * width(), + width()) (valid until the next carry_pairs()).
-  double* pair_pass_history() { return pair_spare_.data(); }
+  // A candidate pair keeps one history slot while it touches, so a pass moves no history:
+  // pair_slot(k) >= 0 exactly when candidate k touched in the last pass. The pass (force_pass.hpp)
+  // calls pair_begins(k) when k begins to touch (a zeroed slot: a contact that begins has no
+  // history) and pair_ends(k) when it ends (its slot is freed). Both are rare, a contact lasts
+  // many passes. Candidates found at a rebuild get slots in candidate order (attach).
+  std::int32_t pair_slot(std::size_t k) const { return pair_slot_[k]; }
+  const std::int32_t* pair_slots() const { return pair_slot_.data(); }
+  void pair_begins(std::size_t k);
+  void pair_ends(std::size_t k);
+  // The history of slot s at [s * width(), + width()).
+  double* pair_history() { return pair_hist_.data(); }
+  // The history of candidate k, which touches.
+  double* pair_history_of(std::size_t k) {
+    return &pair_hist_[static_cast<std::size_t>(pair_slot_[k]) * static_cast<std::size_t>(width_)];
+  }
   // Walls in one piece: the candidates touching in this pass, as for the pairs.
   void select_walls(const std::vector<std::int32_t>& touching);
-  // History of touching contact t of the last pass (width() doubles).
-  double* pair_history(std::size_t t) { return &pair_hist_[t * width_]; }
+  // History of touching wall contact t of the last pass (width() doubles).
   double* wall_history(std::size_t t) { return &wall_hist_[t * width_]; }
 
   // --- rebuilds, insertions, migration, checkpoints -----------------------------------------
@@ -81,7 +86,11 @@ public:
 private:
   ParticleRecords collect(const Particles& p, const PairList& pairs, const GatherList& gather,
                           const WallList& walls) const;
-  // New touching [t0, t1) get their history from `hist` into `spare`.
+  // Gives the held pair slots anew in candidate order, so that the pass reads the history in
+  // the order it walks the candidates (attach() hands slots out in gather order, and a contact
+  // that begins takes a freed slot anywhere). Frees every slot no candidate holds.
+  void order_pair_slots();
+  // Walls: new touching [t0, t1) get their history from `hist` into `spare`.
   static void carry(int width, const std::vector<std::int32_t>& touching, std::size_t t0,
                     std::size_t t1, const std::vector<std::int32_t>& slot,
                     const std::vector<double>& hist, std::vector<double>& spare);
@@ -93,9 +102,10 @@ private:
   int width_;
   // Per candidate: where its history is in *_hist_, or -1 (none, i.e. zero).
   std::vector<std::int32_t> pair_slot_, wall_slot_;
-  // The candidates that hold history now (so the next pass can clear their slots).
-  std::vector<std::int32_t> pair_holders_, wall_holders_;
-  std::vector<double> pair_hist_, pair_spare_, wall_hist_, wall_spare_;
+  std::vector<std::int32_t> pair_free_; // slots of pair_hist_ no contact holds
+  // The wall candidates that hold history now (so the next pass can clear their slots).
+  std::vector<std::int32_t> wall_holders_;
+  std::vector<double> pair_hist_, wall_hist_, wall_spare_;
   ParticleRecords stash_;
   bool stashed_ = false;
   struct SetAside {

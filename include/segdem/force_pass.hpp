@@ -45,38 +45,81 @@ inline double* raw(std::vector<Vec3>& v) {
   return v.data()->data();
 }
 
-// Appends the candidates [k0, k1) that touch now to touch.pair and gives them their history
-// from the last pass; returns the touching range they got. Branch-free: about half of the
-// candidates touch, without pattern.
+// Appends the candidates [k0, k1) that touch now to touch.pair, places their results (see
+// TouchingPairs), and tells the store which contacts begin and end; returns the touching range
+// they got. `block` is the block of the candidates' lower slots, or -1 for the appended tail
+// (every result to the overflow). Branch-free: about half of the candidates touch, without
+// pattern.
 inline std::pair<std::size_t, std::size_t>
 find_touching_pairs(const Particles& p, const PairList& pairs, std::size_t k0, std::size_t k1,
-                    ContactStore& store, TouchingPairs& touch) {
+                    std::ptrdiff_t block, ContactStore& store, TouchingPairs& touch) {
   const std::size_t t0 = touch.pair.size();
   reserve_gently(touch.pair, t0 + (k1 - k0));
   touch.pair.resize(t0 + (k1 - k0));
+  // The ring records this block may write: those not holding the results of the blocks
+  // B - kResultWindow + 1 .. B - 1, which their later gathers still read.
+  std::size_t ring_free = 0;
+  std::size_t near_below = 0; // a pair is near when its higher slot is a ghost or below this
+  if (block >= 0) {
+    const auto b = static_cast<std::size_t>(block);
+    touch.block_start[b] = touch.ring_written;
+    const std::size_t oldest = touch.block_start[b + 1 > kResultWindow ? b + 1 - kResultWindow : 0];
+    ring_free = touch.ring_size - (touch.ring_written - oldest);
+    near_below = (b + kResultWindow) * kPairBlock;
+  }
+  // The test, with the arrays in locals: the stores through touch would otherwise make the
+  // compiler reload every array's address at each candidate.
+  const std::int32_t* const a = pairs.a.data();
+  const std::int32_t* const b = pairs.b.data();
+  const Vec3* const x = p.x.data();
+  const double* const radius = p.radius.data();
+  std::int32_t* const touching_out = touch.pair.data();
+  std::int32_t* const slot_out = touch.slot.data();
+  const std::int32_t* const held = store.width() > 0 ? store.pair_slots() : nullptr;
   std::size_t n = t0;
   for (std::size_t k = k0; k < k1; ++k) {
-    const Vec3& xa = p.x[static_cast<std::size_t>(pairs.a[k])];
-    const Vec3& xb = p.x[static_cast<std::size_t>(pairs.b[k])];
-    const Vec3T<double> d{xb.x() - xa.x(), xb.y() - xa.y(), xb.z() - xa.z()};
-    const double r_sum = p.radius[static_cast<std::size_t>(pairs.a[k])] +
-                         p.radius[static_cast<std::size_t>(pairs.b[k])];
+    const auto ia = static_cast<std::size_t>(a[k]), ib = static_cast<std::size_t>(b[k]);
+    const Vec3T<double> d{x[ib].x() - x[ia].x(), x[ib].y() - x[ia].y(), x[ib].z() - x[ia].z()};
+    const double r_sum = radius[ia] + radius[ib];
     // Arithmetic, not a conditional: the compiler turns `touching ? n : -1` into a branch.
-    const std::int32_t touching = dot(d, d) < r_sum * r_sum ? 1 : 0;
-    touch.pair[n] = static_cast<std::int32_t>(k);
-    touch.slot[k] = static_cast<std::int32_t>(n) * touching + (touching - 1);
-    n += static_cast<std::size_t>(touching);
+    const std::size_t touching = dot(d, d) < r_sum * r_sum ? 1 : 0;
+    touching_out[n] = static_cast<std::int32_t>(k);
+    slot_out[k] = 0; // the zero record; the touching ones get theirs below
+    if (held && (held[k] >= 0) != (touching != 0)) [[unlikely]] {
+      if (touching) {
+        store.pair_begins(k); // (changes no slot but k's: `held` stays valid)
+      } else {
+        store.pair_ends(k);
+      }
+    }
+    n += touching;
+  }
+  // Where each touching pair's results go.
+  std::size_t ring_used = 0, ring_next = touch.ring_next, overflow = touch.overflow_end;
+  std::size_t near = 0;
+  const std::size_t ring_size = touch.ring_size, n_owned = p.n_owned;
+  for (std::size_t t = t0; t < n; ++t) {
+    const auto k = static_cast<std::size_t>(touching_out[t]);
+    const auto hi = static_cast<std::size_t>(std::max(a[k], b[k]));
+    const std::size_t is_near = (hi >= n_owned) | (hi < near_below);
+    const std::size_t to_ring = is_near & (ring_used < ring_free);
+    slot_out[k] = static_cast<std::int32_t>(to_ring ? 1 + ring_next : overflow);
+    ring_used += to_ring;
+    ring_next = ring_next + to_ring == ring_size ? 0 : ring_next + to_ring;
+    overflow += to_ring ^ 1;
+    near += is_near;
   }
   touch.pair.resize(n);
-  store.carry_pairs(touch.pair, t0, n);
-  if (touch.result.size() < n + 1) { // result[0] stays zero
-    reserve_gently(touch.result, n + 1);
-    touch.result.resize(n + 1);
-  }
+  touch.overflow_end = overflow;
+  touch.make_room(); // (the kernel writes the results, after this)
+  touch.ring_next = ring_next;
+  touch.ring_written += ring_used;
+  if (block >= 0) touch.block_near[static_cast<std::size_t>(block)] = near;
   return {t0, n};
 }
 
-// Evaluates the touching contacts [first, end) (touching indices) into touch.result.
+// Evaluates the touching contacts [first, end) (touching indices) into their places in
+// touch.result.
 template <class Law>
 void evaluate_pair_range(const Law& law, const MaterialTable& mat, const Particles& p,
                          const PairList& pairs, ContactStore& store, TouchingPairs& touch,
@@ -96,10 +139,12 @@ void evaluate_pair_range(const Law& law, const MaterialTable& mat, const Particl
                  end,
                  &mat.pair_type(0),
                  dt,
-                 store.pair_pass_history(),
-                 touch.result[1].force_a.data(),
-                 touch.result[1].torque[0].data(),
-                 touch.result[1].torque[1].data(),
+                 store.pair_history(),
+                 store.pair_slots(),
+                 touch.slot.data(),
+                 touch.result[0].force_a.data(),
+                 touch.result[0].torque[0].data(),
+                 touch.result[0].torque[1].data(),
                  sizeof(PairResult) / sizeof(double),
                  stats.max_overlap_ratio};
   const AnyContactLaw any(law); // the kernels visit the variant once per call
@@ -187,5 +232,36 @@ void compute_wall_forces(const Law& law, const MaterialTable& mat, const Particl
 // contacts.
 void gather_forces(Particles& p, const TouchingPairs& touch, const GatherList& gather,
                    const WallList& walls, const Vec3& gravity, std::size_t i0, std::size_t i1);
+
+// The two parts of the pair pass a caller may time apart.
+enum class PairPassPart { Pairs, Gather };
+
+// The pairs of one force pass, after the walls: the candidates an insertion or a re-listing
+// appended first (they are outside the blocks' order), then block by block the candidates
+// tested, the touching ones evaluated and the block's owned particles gathered while all of it
+// is in cache. Neither the blocks nor the kernel's batches nor where the results are held change
+// a result: each contact is evaluated on its own, and each particle sums in the canonical order
+// of its gather list. `timed(part, f)` runs f, timed as that part.
+template <class Law, class Timed>
+void pair_pass(const Law& law, const MaterialTable& mat, Particles& p, const PairList& pairs,
+               const GatherList& gather, const WallList& walls, ContactStore& store,
+               TouchingPairs& touch, const Vec3& gravity, double dt, PairKernel kernel,
+               ForceStats& stats, Timed timed) {
+  const auto pairs_of = [&](std::size_t k0, std::size_t k1, std::ptrdiff_t block) {
+    timed(PairPassPart::Pairs, [&] {
+      const auto [t0, t1] = find_touching_pairs(p, pairs, k0, k1, block, store, touch);
+      evaluate_pair_range(law, mat, p, pairs, store, touch, t0, t1, dt, kernel, stats);
+    });
+  };
+  touch.begin_pass(pairs.size(), p.n_owned);
+  pairs_of(pairs.by_lower_slot, pairs.size(), -1);
+  for_each_pair_block(pairs, p.n_owned, kPairBlock,
+                      [&](std::size_t i0, std::size_t i1, std::size_t k0, std::size_t k1) {
+                        pairs_of(k0, k1, static_cast<std::ptrdiff_t>(i0 / kPairBlock));
+                        timed(PairPassPart::Gather,
+                              [&] { gather_forces(p, touch, gather, walls, gravity, i0, i1); });
+                      });
+  stats.pair_contacts = count_pair_contacts(p, pairs, touch);
+}
 
 } // namespace segdem

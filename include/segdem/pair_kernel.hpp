@@ -29,8 +29,10 @@ struct PairPassData {
   std::size_t end;
   const PairConstants* constants; // by pair type
   double dt;
-  double* history; // width H per touching contact
-  double* force_a; // results of touching contact t at [stride * t, + 3)
+  double* history;                // width H per slot
+  const std::int32_t* history_at; // per candidate: its history slot
+  const std::int32_t* result_at;  // per candidate: the index of its results
+  double* force_a;                // results of candidate k at [stride * result_at[k], + 3)
   double* torque_a;
   double* torque_b;
   std::size_t stride;       // doubles from one contact's results to the next
@@ -47,7 +49,7 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
   for (std::size_t t0 = d.first; t0 < d.end; t0 += W) {
     // A short last batch repeats its last contact in the spare lanes, which are not stored.
     const std::size_t used = d.end - t0 < W ? d.end - t0 : W;
-    std::size_t t[W], ia[W], ib[W];
+    std::size_t t[W], ia[W], ib[W], at[W], hs[W];
     const PairConstants* c[W];
     T n_roll_values;
     for (int l = 0; l < W; ++l) {
@@ -55,6 +57,8 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
       const auto k = static_cast<std::size_t>(d.touching[t[l]]);
       ia[l] = static_cast<std::size_t>(d.a[k]);
       ib[l] = static_cast<std::size_t>(d.b[k]);
+      at[l] = stride * static_cast<std::size_t>(d.result_at[k]);
+      hs[l] = static_cast<std::size_t>(H) * static_cast<std::size_t>(H > 0 ? d.history_at[k] : 0);
       c[l] = &d.constants[d.type[k]];
     }
     auto vec = [&](const double* base, const std::size_t* idx) {
@@ -101,19 +105,19 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
 
     T hist[H > 0 ? H : 1];
     for (int h = 0; h < H; ++h)
-      hist[h] = L::gather([&](int l) { return d.history[t[l] * H + static_cast<std::size_t>(h)]; });
+      hist[h] = L::gather([&](int l) { return d.history[hs[l] + static_cast<std::size_t>(h)]; });
 
     const ContactResultT<T> r = law.template evaluate<T>(pc, k, hist, d.dt);
 
     auto store = [&](double* base, const Vec3T<T>& v3) {
       L::scatter(v3.x, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[stride * t[l]] = v;
+        if (static_cast<std::size_t>(l) < used) base[at[l]] = v;
       });
       L::scatter(v3.y, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[stride * t[l] + 1] = v;
+        if (static_cast<std::size_t>(l) < used) base[at[l] + 1] = v;
       });
       L::scatter(v3.z, [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used) base[stride * t[l] + 2] = v;
+        if (static_cast<std::size_t>(l) < used) base[at[l] + 2] = v;
       });
     };
     store(d.force_a, r.force_i);
@@ -121,8 +125,7 @@ void evaluate_touching_pairs(const Law& law, PairPassData& d) {
     store(d.torque_b, r.torque_j);
     for (int h = 0; h < H; ++h)
       L::scatter(hist[h], [&](int l, double v) {
-        if (static_cast<std::size_t>(l) < used)
-          d.history[t[l] * H + static_cast<std::size_t>(h)] = v;
+        if (static_cast<std::size_t>(l) < used) d.history[hs[l] + static_cast<std::size_t>(h)] = v;
       });
     max_ratio = lane_max(max_ratio, k.delta / (T(2.0) * lane_min(r_a, r_b)));
   }

@@ -9,6 +9,7 @@ segdem_sim_test(test_walls_geometry test_walls_geometry.cpp)
 segdem_sim_test(test_contact_law test_contact_law.cpp)
 segdem_sim_test(test_state_check test_state_check.cpp)
 segdem_sim_test(test_law_lanes test_law_lanes.cpp)
+segdem_sim_test(test_result_window test_result_window.cpp)
 segdem_sim_test(test_law_registry test_law_registry.cpp)
 segdem_sim_test(test_initial_forces test_initial_forces.cpp)
 # Partitioning library (no MPI).

@@ -96,6 +96,8 @@ Output run(const AnyContactLaw& law, const MaterialTable& m, const Batch& in, do
                  &m.pair_type(0),
                  dt,
                  o.history.data(),
+                 in.touching.data(), // candidate k is touching contact k, with history slot k
+                 in.touching.data(), // and results k
                  o.force.data(),
                  o.torque_a.data(),
                  o.torque_b.data(),
