@@ -268,11 +268,12 @@ void Simulation::kick() {
 
 // One collective every step, whatever this rank knows: a pending rebuild asks for a full one,
 // so no rank can skip the reduction the others enter. A particle beyond its allowance (a mover)
-// asks for a re-listing of the movers when it keeps its owner and ghost copies (keeps_copies,
-// keeps_halo), else for a full rebuild. Which of the two happens never changes a result, only the
-// cost.
+// asks for a re-listing of the movers when it can follow there (follows_at_relist: same owner,
+// copies on the same ranks or new ones), else for a full rebuild. Which of the two happens
+// never changes a result, only the cost.
 Simulation::ListUpdate Simulation::list_update_due() const {
-  std::int64_t local = rebuild_pending_ ? 2 : 0;
+  std::int64_t local =
+      static_cast<std::int64_t>(rebuild_pending_ ? ListUpdate::Full : ListUpdate::None);
   if (!rebuild_pending_) {
     // The ghosts' allowances are recomputed from their velocities: they must be current.
     const bool can_relist =
@@ -282,15 +283,17 @@ Simulation::ListUpdate Simulation::list_update_due() const {
       if ((p_.x[i] - p_.x_rebuild[i]).squaredNorm() - allow_[i] * allow_[i] <= 0) continue;
       ++movers;
       if (!p_.x[i].allFinite()) { // a full rebuild's check names it (no cell to look up)
-        local = 2;
+        local = static_cast<std::int64_t>(ListUpdate::Full);
         continue;
       }
-      local =
-          std::max<std::int64_t>(local, can_relist && (keeps_copies(i) || keeps_halo(i)) ? 1 : 2);
+      const bool follows = can_relist && follows_at_relist(i);
+      local = std::max(local,
+                       static_cast<std::int64_t>(follows ? ListUpdate::Movers : ListUpdate::Full));
     }
     // Many movers, or a long unsorted tail of re-listed pairs: a full rebuild is as cheap.
     if (movers > p_.n_owned / 16 || pairs_.size() - pairs_.by_lower_slot > pairs_.size() / 4)
-      local = std::max<std::int64_t>(local, movers > 0 ? 2 : 0);
+      local = std::max(local,
+                       static_cast<std::int64_t>(movers > 0 ? ListUpdate::Full : ListUpdate::None));
   }
   return static_cast<ListUpdate>(comm_.max(local)); // one global decision
 }
@@ -375,50 +378,55 @@ bool Simulation::next_cells(const std::array<int, 3>& a, const std::array<int, 3
   return true;
 }
 
-// Whether particle i can take a new reference position without a change of owner or ghost
-// copies: it is still in its cell, or it is owned here and moved between two cells whose
-// neighbourhoods this rank owns alone. The owner and every ghost copy decide alike: a particle
-// that is a ghost somewhere is in a cell next to another rank's, where only the first test
-// can pass, and that one reads the same bits everywhere.
-bool Simulation::keeps_copies(std::size_t i) const {
+// Whether owned particle i can take a new reference position at a re-listing: it is still in
+// its cell, or it moved to a neighbouring cell of this rank whose neighbouring ranks include
+// all those of the old cell (relist_movers sends a copy to each new one). Anything else needs a
+// full rebuild: a change of owner, or a rank around the old cell but not the new, whose copy
+// would go stale. So a particle's copies are always on exactly the ranks around its reference
+// cell.
+bool Simulation::follows_at_relist(std::size_t i) const {
   const CellGrid& grid = dec_.grid();
   const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
   if (from == to) return true;
-  return i < p_.n_owned && next_cells(from, to) && grid.inside(to) &&
-         dec_.owner(grid.index(to)) == comm_.rank() && ranks_around(from).empty() &&
-         ranks_around(to).empty();
-}
-
-// Whether owned particle i moved to a cell of this rank with the same ranks around it as its
-// old cell: the halo sends it to the same ranks, so its ghost copies stay where they are. A
-// copy judges a particle half way through its allowance by keeps_copies() alone (its owner
-// must decide alike), so only a mover beyond its allowance, which every copy re-lists anyway,
-// may use this.
-bool Simulation::keeps_halo(std::size_t i) const {
-  const CellGrid& grid = dec_.grid();
-  const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
   if (i >= p_.n_owned || !next_cells(from, to) || !grid.inside(to) ||
       dec_.owner(grid.index(to)) != comm_.rank())
     return false;
-  return ranks_around(from) == ranks_around(to);
+  const std::vector<int> before = ranks_around(from), after = ranks_around(to);
+  return std::includes(after.begin(), after.end(), before.begin(), before.end());
 }
 
-// The movers, owned and ghosts (the ghosts were refreshed this step), get a new reference
-// position and allowance and their candidates are found again; everything else stays. With
-// them go the particles that have moved half their allowance and keep their copies: each
+// The owners decide: each rank takes its movers (list_update_due() checked that they can
+// follow) and the owned particles half way through their allowance that can follow too (each
 // falling particle would otherwise ask for its own re-listing, and a stream of a few hundred
-// would re-list every step. (A mover beyond its allowance was cleared by list_update_due() on
-// its owner.)
+// would re-list every step), and tells their copies (Halo::relist_exchange), sending a copy
+// to a rank a particle came next to. All of them, owned and ghosts, get a new reference
+// position and allowance (the same function of the same bits everywhere) and their candidates
+// are found again; everything else stays.
 void Simulation::relist_movers() {
   ScopedPhase t(timers_, Phase::Lists);
-  std::vector<std::int32_t> movers;
-  std::vector<std::uint8_t> is_mover(p_.size(), 0);
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  const CellGrid& grid = dec_.grid();
+  std::vector<std::uint8_t> is_mover(p_.n_owned, 0);
+  std::vector<std::pair<int, std::int32_t>> copies;
+  for (std::size_t i = 0; i < p_.n_owned; ++i) {
     const double d2 = (p_.x[i] - p_.x_rebuild[i]).squaredNorm(), a2 = allow_[i] * allow_[i];
-    if (4 * d2 <= a2) continue; // not half way yet
-    if (d2 <= a2 && !keeps_copies(i)) continue;
-    movers.push_back(static_cast<std::int32_t>(i));
+    if (4 * d2 <= a2 || !follows_at_relist(i)) continue; // (a mover beyond it always follows)
     is_mover[i] = 1;
+    const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
+    if (from == to) continue;
+    const std::vector<int> before = ranks_around(from);
+    for (int r : ranks_around(to))
+      if (!std::binary_search(before.begin(), before.end(), r))
+        copies.emplace_back(r, static_cast<std::int32_t>(i));
+  }
+  const std::vector<std::int32_t> ghosts = halo_.relist_exchange(comm_, p_, is_mover, copies);
+  copies_sent_ += static_cast<std::int64_t>(copies.size());
+  is_mover.resize(p_.size(), 0);
+  for (std::int32_t g : ghosts) is_mover[static_cast<std::size_t>(g)] = 1;
+  allow_.resize(p_.size());
+  std::vector<std::int32_t> movers;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (!is_mover[i]) continue;
+    movers.push_back(static_cast<std::int32_t>(i));
     p_.x_rebuild[i] = p_.x[i];
     allow_[i] = allowance_(p_.v[i].norm(), p_.radius[i]);
   }

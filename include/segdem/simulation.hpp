@@ -82,6 +82,8 @@ public:
   // Re-listings of the movers (relist.hpp) instead of full rebuilds; set_relisting(false) makes
   // every list update a full rebuild (the results are bitwise the same).
   std::int64_t relists() const { return relists_; }
+  // Ghost copies a re-listing sent to a rank a mover came next to (this rank's).
+  std::int64_t copies_sent_at_relists() const { return copies_sent_; }
   void set_relisting(bool on) { relisting_ = on; }
   std::int64_t list_insertions() const { return list_insertions_; }
   // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
@@ -109,13 +111,12 @@ private:
   void feed_event();
   void kick_drift();
   void kick();
-  enum class ListUpdate { None = 0, Movers = 1, Full = 2 };
-  ListUpdate list_update_due() const; // collective
+  enum class ListUpdate { None = 0, Movers = 1, Full = 2 }; // a global max: the strongest wins
+  ListUpdate list_update_due() const;                       // collective
   void rebuild();
   void relist_movers();
   std::vector<int> ranks_around(const std::array<int, 3>& cell) const;
-  bool keeps_copies(std::size_t i) const;
-  bool keeps_halo(std::size_t i) const;
+  bool follows_at_relist(std::size_t i) const;
   static bool next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b);
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
   void compute_forces();
@@ -148,6 +149,7 @@ private:
   std::int64_t rebuilds_ = 0;
   std::int64_t list_insertions_ = 0; // feed events added to the lists without a rebuild
   std::int64_t relists_ = 0;
+  std::int64_t copies_sent_ = 0;
   bool relisting_ = true;
   // How far each particle here (owned and ghosts) may move from x_rebuild before its
   // candidates expire.

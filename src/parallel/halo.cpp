@@ -135,6 +135,66 @@ void Halo::refresh(const Comm& comm, Particles& p) {
   }
 }
 
+std::vector<std::int32_t>
+Halo::relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& relisted,
+                      const std::vector<std::pair<int, std::int32_t>>& copies) {
+  std::vector<std::int32_t> out_slots;
+  if (ranks_.empty()) return out_slots;
+  const std::size_t nr = ranks_.size();
+  // Per neighbour: the positions in its send list of the relisted particles, and the new copies.
+  std::vector<std::vector<std::int32_t>> resets(nr), fresh(nr);
+  for (std::size_t r = 0; r < nr; ++r)
+    for (std::size_t q = 0; q < send_[r].size(); ++q)
+      if (relisted[static_cast<std::size_t>(send_[r][q])])
+        resets[r].push_back(static_cast<std::int32_t>(q));
+  for (const auto& [rank, slot] : copies) {
+    const auto r = static_cast<std::size_t>(std::lower_bound(ranks_.begin(), ranks_.end(), rank) -
+                                            ranks_.begin());
+    fresh[r].push_back(slot);
+  }
+  std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(2));
+  std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(2));
+  for (std::size_t r = 0; r < nr; ++r)
+    n_out[r] = {static_cast<std::int64_t>(resets[r].size()),
+                static_cast<std::int64_t>(fresh[r].size())};
+  exchange(comm, ranks_, n_out, n_in, kTagCount);
+  // One message each way: the reset positions, then the new copies' records.
+  constexpr std::size_t kPos = sizeof(std::int32_t);
+  std::vector<std::vector<char>> out(nr), in(nr);
+  for (std::size_t r = 0; r < nr; ++r) {
+    out[r].resize(resets[r].size() * kPos + fresh[r].size() * kGhostBytes);
+    if (!resets[r].empty()) std::memcpy(out[r].data(), resets[r].data(), resets[r].size() * kPos);
+    char* rec = out[r].data() + resets[r].size() * kPos;
+    for (std::size_t k = 0; k < fresh[r].size(); ++k) {
+      pack_particle(p, static_cast<std::size_t>(fresh[r][k]), kGhosted, rec + k * kGhostBytes);
+      send_[r].push_back(fresh[r][k]); // refreshed from now on, in the order the copies went
+    }
+    in[r].resize(static_cast<std::size_t>(n_in[r][0]) * kPos +
+                 static_cast<std::size_t>(n_in[r][1]) * kGhostBytes);
+  }
+  exchange(comm, ranks_, out, in, kTagGhost);
+  std::size_t n_new = 0;
+  for (std::size_t r = 0; r < nr; ++r) {
+    for (std::int64_t k = 0; k < n_in[r][0]; ++k) {
+      std::int32_t q;
+      std::memcpy(&q, in[r].data() + static_cast<std::size_t>(k) * kPos, kPos);
+      out_slots.push_back(recv_slots_[r][static_cast<std::size_t>(q)]);
+    }
+    n_new += static_cast<std::size_t>(n_in[r][1]);
+  }
+  std::size_t g = p.size();
+  p.resize(g + n_new);
+  for (std::size_t r = 0; r < nr; ++r) {
+    const char* rec = in[r].data() + static_cast<std::size_t>(n_in[r][0]) * kPos;
+    for (std::int64_t k = 0; k < n_in[r][1]; ++k) {
+      recv_slots_[r].push_back(static_cast<std::int32_t>(g));
+      out_slots.push_back(static_cast<std::int32_t>(g));
+      unpack_particle(p, g++, kGhosted, rec + static_cast<std::size_t>(k) * kGhostBytes);
+    }
+  }
+  return out_slots;
+}
+
 void Halo::shift_ghosts(std::int32_t k) {
   for (auto& slots : recv_slots_)
     for (std::int32_t& g : slots) g += k;

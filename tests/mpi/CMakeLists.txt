@@ -40,11 +40,11 @@ foreach(np 1 2 3 4)
 endforeach()
 
 # Results independent of the skin (rebuild schedule, feed events joining the lists) and of the
-# pair pass (scalar or SIMD), bitwise, at 1 and 2 ranks.
+# pair pass (scalar or SIMD), bitwise, at 1, 2 and 3 ranks (3 oversubscribed: correctness only).
 add_executable(test_mpi_rebuild_independence test_rebuild_independence.cpp)
 target_link_libraries(test_mpi_rebuild_independence PRIVATE segdem_mpi_gtest_main)
 target_include_directories(test_mpi_rebuild_independence PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
-foreach(np 1 2)
+foreach(np 1 2 3)
   segdem_mpi_test(mpi_rebuild_independence_np${np} ${np} test_mpi_rebuild_independence)
   set_tests_properties(mpi_rebuild_independence_np${np} PROPERTIES TIMEOUT 600)
 endforeach()

@@ -12,6 +12,8 @@
 #include "state_compare.hpp"
 #include "test_scenes.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
 #include <mpi.h>
@@ -72,7 +74,7 @@ Scene pour_scene(double skin) {
 
 struct Outcome {
   std::vector<StateRecord> state;
-  std::int64_t rebuilds = 0, relists = 0, list_insertions = 0, pair_contacts = 0;
+  std::int64_t rebuilds = 0, relists = 0, list_insertions = 0, pair_contacts = 0, copies = 0;
 };
 
 Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting = true) {
@@ -87,12 +89,14 @@ Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting 
   o.relists = sim.relists();
   o.list_insertions = world.sum(sim.list_insertions());
   o.pair_contacts = sim.stats().pair_contacts;
+  o.copies = world.sum(sim.copies_sent_at_relists());
   if (world.is_root())
     std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld re-listings of the "
-                "movers, %lld feed events joined the lists, %lld pair contacts\n",
+                "movers (%lld new ghost copies), %lld feed events joined the lists, %lld pair "
+                "contacts\n",
                 skin * 1e3, kernel, o.state.size(), static_cast<long long>(o.rebuilds),
-                static_cast<long long>(o.relists), static_cast<long long>(o.list_insertions),
-                static_cast<long long>(o.pair_contacts));
+                static_cast<long long>(o.relists), static_cast<long long>(o.copies),
+                static_cast<long long>(o.list_insertions), static_cast<long long>(o.pair_contacts));
   return o;
 }
 
@@ -118,7 +122,8 @@ TEST(RebuildIndependence, SkinsGiveIdenticalBits) {
 
 // The falling stream and the creeping bed are re-listed mover by mover; with re-listing off
 // every one of those list updates is a full rebuild (re-sort, migration, new halo). Same bits,
-// on any rank count.
+// on any rank count. On several ranks some movers come next to a rank that had no copy of
+// them, which the re-listing sends.
 TEST(RebuildIndependence, RelistingTheMoversGivesIdenticalBits) {
   const Outcome full = run(0.5e-3, "scalar", kSettledSteps, false);
   const Outcome relisted = run(0.5e-3, "scalar", kSettledSteps, true);
@@ -128,6 +133,75 @@ TEST(RebuildIndependence, RelistingTheMoversGivesIdenticalBits) {
   EXPECT_EQ(segdem::test::first_difference(full.state, relisted.state), "");
   EXPECT_EQ(full.pair_contacts, relisted.pair_contacts);
   EXPECT_GT(relisted.pair_contacts, 1000) << "the bed should have settled into contact";
+  if (Comm(MPI_COMM_WORLD).size() > 1)
+    EXPECT_GT(relisted.copies, 0) << "a mover should have come next to another rank";
+}
+
+// Small particles shot along x at a still lattice of large ones across the boundary between
+// two ranks' x slabs: each comes next to the lattice's rank, which had no copy of it, while its
+// own rank still owns it. The re-listing sends the copy there, where it is listed against the
+// lattice; a copy not sent, or sent but not listed, would let the lattice miss the contact and
+// end in other bits than with every list update a full rebuild.
+// (Rank 0 owns the cells below x = 0.05, the others those above it in slabs one cell thick;
+// 3 ranks run oversubscribed, for correctness only.)
+Outcome shoot_across(const Comm& world, bool relisting) {
+  Scene s = scenes::paper_scene(2e-5, 1.0);
+  s.name = "shoot-across";
+  s.domain_lo = Vec3(0, 0, 0);
+  s.domain_hi = Vec3(0.1, 0.06, 0.03);
+  s.neighbor.cell_size = 0.01;
+  // Still particles out of the way, closer than the skin: the shots and their candidates are
+  // few among each rank's (many movers at once, or a long unsorted tail, make a full rebuild).
+  for (int ix = 0; ix < 42; ++ix)
+    for (int iy = 0; iy < 7; ++iy)
+      for (int iz = 0; iz < 11; ++iz)
+        s.particles.push_back(scenes::particle(
+            0, Vec3(0.002 + 0.0023 * ix, 0.042 + 0.0023 * iy, 0.003 + 0.0023 * iz)));
+  for (int iy = 0; iy < 4; ++iy)
+    for (int iz = 0; iz < 4; ++iz) {
+      const double y = 0.006 + 0.006 * iy, z = 0.006 + 0.006 * iz;
+      for (int ix = 0; ix < 3; ++ix) // the lattice, just beyond the middle
+        s.particles.push_back(scenes::particle(1, Vec3(0.0525 + 0.0055 * ix, y, z)));
+      s.particles.push_back( // the shots, at 1.5 m/s, slightly off the lattice's rows
+          scenes::particle(0, Vec3(0.03, y + 0.0007, z - 0.0004), Vec3(1.5, 0, 0)));
+    }
+  Simulation sim(s, world);
+  const CellGrid& g = sim.decomposition().grid();
+  std::vector<int> owner(static_cast<std::size_t>(g.n_cells()));
+  for (CellIndex c = 0; c < g.n_cells(); ++c) { // rank 0 below x = 0.05, the others above
+    const int ix = g.coords_of(c)[0];
+    owner[static_cast<std::size_t>(c)] =
+        ix < 5 || world.size() == 1 ? 0 : 1 + (ix - 5) % (world.size() - 1);
+  }
+  sim.set_cell_owners(owner);
+  select_pair_kernel(sim, "scalar", false);
+  sim.set_relisting(relisting);
+  sim.run_steps(1500); // the shots reach the lattice after about 800 steps
+  Outcome o;
+  o.state = segdem::test::gather_sorted(world, sim.particles());
+  o.rebuilds = sim.rebuilds();
+  o.relists = sim.relists();
+  o.copies = world.sum(sim.copies_sent_at_relists());
+  if (world.is_root())
+    std::printf("shots across, re-listing %s: %lld rebuilds, %lld re-listings of the movers "
+                "(%lld new ghost copies)\n",
+                relisting ? "on" : "off", static_cast<long long>(o.rebuilds),
+                static_cast<long long>(o.relists), static_cast<long long>(o.copies));
+  return o;
+}
+
+TEST(RebuildIndependence, MoversComingNextToAnotherRankAreSentThere) {
+  const Comm world(MPI_COMM_WORLD);
+  const Outcome full = shoot_across(world, false), relisted = shoot_across(world, true);
+  EXPECT_EQ(segdem::test::first_difference(full.state, relisted.state), "");
+  EXPECT_GT(relisted.relists, 5);
+  if (world.size() > 1)
+    EXPECT_GT(relisted.copies, 8) << "each shot needs a copy on the lattice's rank";
+  // The shots hit: the lattice moved.
+  double lattice_speed = 0;
+  for (const StateRecord& r : relisted.state)
+    if (r.species == 1) lattice_speed = std::max(lattice_speed, std::hypot(r.v[0], r.v[1], r.v[2]));
+  EXPECT_GT(lattice_speed, 0.05) << "the shots should have hit the lattice";
 }
 
 TEST(RebuildIndependence, ScalarAndSimdPassesGiveIdenticalBits) {

@@ -9,6 +9,7 @@
 #include "segdem/particles.hpp"
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace segdem {
@@ -32,6 +33,16 @@ public:
   void shift_ghosts(std::int32_t k);
   void add_send(int rank, std::int32_t slot);
   void add_recv(int rank, std::int32_t slot);
+
+  // A re-listing, where each owner decides for its particles: tells every copy of an owned
+  // particle flagged in `relisted` (by owned slot) that it takes a new reference position, and
+  // sends each (rank, owned slot) of `copies`, a particle that came next to a rank without its
+  // copy, its full ghost record; the copies other ranks send here are appended as ghosts at
+  // the end of p and join the refresh plan. Collective over the neighbouring ranks. Returns
+  // the ghost slots here that were flagged by their owners, then the new ghosts.
+  std::vector<std::int32_t>
+  relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& relisted,
+                  const std::vector<std::pair<int, std::int32_t>>& copies);
 
   std::size_t ghosts_received() const;
   std::size_t copies_sent() const;
