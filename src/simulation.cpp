@@ -95,12 +95,9 @@ std::int64_t Simulation::steps_total() const {
   return static_cast<std::int64_t>(std::llround(scene_.time.duration / scene_.time.dt));
 }
 
-// Keeps the new particles whose cells this rank owns; every rank saw the same list. The
-// contact history is taken out of the lists first (they index particle slots, which change
-// here); the rebuild that follows every insertion puts it back by partner id.
 void Simulation::clear_lists() {
   pairs_.clear();
-  touch_ = TouchingPairs{};
+  touch_.forget_candidates();
   walls_ = WallList{};
   gather_ = GatherList{};
 }

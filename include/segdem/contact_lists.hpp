@@ -116,6 +116,7 @@ struct TouchingPairs {
   std::vector<std::size_t> block_near;      // near touching pairs of each block
   std::size_t overflow_end = 1;             // next free overflow record
   std::size_t ring_limit = ~std::size_t{0}; // the most records the ring may get (tests)
+  bool ring_without_margin = false;         // (tests) exactly the most of the last pass
   std::size_t size() const { return pair.size(); }
   std::size_t overflow_first() const { return 1 + ring_size; }
   // Sizes the ring from the last pass (the most near results of kResultWindow blocks in a
@@ -131,19 +132,28 @@ struct TouchingPairs {
       sum += block_near[b] - (b >= kResultWindow ? block_near[b - kResultWindow] : 0);
       most = std::max(most, sum);
     }
-    ring_size = std::min(ring_limit, most + most / 8 + 16);
+    ring_size = std::min(ring_limit, ring_without_margin ? most : most + most / 8 + 16);
     ring_next = ring_written = 0;
     const std::size_t n_blocks = (n_owned + kPairBlock - 1) / kPairBlock;
     block_start.assign(n_blocks, 0);
     block_near.assign(n_blocks, 0);
     overflow_end = overflow_first();
     const std::size_t expected = overflow_end + overflow_used + overflow_used / 8;
-    if (result.capacity() > expected + expected / 4 + 64) std::vector<PairResult>().swap(result);
+    if (result.capacity() > expected + expected / 4 + 64) {
+      std::vector<PairResult>().swap(result);
+      result.reserve(expected);
+    }
     if (result.size() < overflow_end) {
       reserve_gently(result, overflow_end);
       result.resize(overflow_end);
     }
     result[0] = PairResult::zero();
+  }
+  // The candidates are gone (their slots change): the touching list goes with them, the ring's
+  // size and the results' memory stay for the next pass.
+  void forget_candidates() {
+    pair.clear();
+    slot.clear();
   }
   // Room for the overflow records placed so far.
   void make_room() {

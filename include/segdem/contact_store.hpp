@@ -1,7 +1,8 @@
 // ContactStore: the one home of contact history. It owns the history of the contacts that touch
-// in the current force pass (pairs and walls, compact, in touching order), carries it from pass
-// to pass and across neighbour rebuilds, insertions and migration by partner id, zeroes it when
-// a contact ends, and hands out the per-particle records that migration and checkpoints move.
+// (a slot per pair contact for as long as it lasts; the walls' compact, in touching order),
+// carries it across neighbour rebuilds, re-listings, insertions and migration by partner id,
+// zeroes it when a contact begins, and hands out the per-particle records that migration and
+// checkpoints move.
 // History never depends on where a particle sits in memory, so results stay bitwise identical
 // on any number of ranks. No MPI.
 #pragma once

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace segdem {
 
@@ -148,9 +150,11 @@ Halo::relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uin
       if (relisted[static_cast<std::size_t>(send_[r][q])])
         resets[r].push_back(static_cast<std::int32_t>(q));
   for (const auto& [rank, slot] : copies) {
-    const auto r = static_cast<std::size_t>(std::lower_bound(ranks_.begin(), ranks_.end(), rank) -
-                                            ranks_.begin());
-    fresh[r].push_back(slot);
+    const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
+    if (it == ranks_.end() || *it != rank) // the caller asked for a copy outside the plan
+      throw std::logic_error("Halo::relist_exchange: rank " + std::to_string(rank) +
+                             " is no neighbour of rank " + std::to_string(rank_));
+    fresh[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
   }
   std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(2));
   std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(2));

@@ -1,7 +1,8 @@
 // Where the pair pass holds its results does not change a bit: the forces, torques, contact
 // counts and history of several passes over a moving mixture are the same when every result
 // has its own record for the whole pass (no ring), with the ring sized from the last pass, and
-// with a ring so small that it is always full. The scene has what the placement must handle:
+// with a ring so small that it is always full, and with a ring of exactly the most results
+// that the last pass held at once. The scene has what the placement must handle:
 // more blocks than the window, pairs whose other end is many blocks away (slots out of the
 // spatial order), ghosts, and candidates appended after the ordered ones; contacts begin and
 // end between passes, so the store hands out and frees history slots too.
@@ -38,6 +39,11 @@ Particles mixture(const MaterialTable& m, unsigned seed) {
             [](const Vec3& l, const Vec3& r) { return l.x() < r.x(); });
   for (int swaps = 0; swaps < 150; ++swaps)
     std::swap(x[rng() % kOwned], x[rng() % kOwned]); // pairs many blocks apart
+  // And pairs just inside and just beyond the window: a particle among those 11 to 13 blocks on.
+  for (std::size_t q = 0; q < 40; ++q) {
+    const std::size_t s = 7 + 61 * q;
+    std::swap(x[s], x[s + (q % 2 == 0 ? 12 : 11) * kPairBlock + 97 * (q % 3)]);
+  }
   std::vector<ParticleId> ids(x.size());
   std::iota(ids.begin(), ids.end(), ParticleId{11});
   std::shuffle(ids.begin(), ids.end(), rng);
@@ -110,6 +116,8 @@ TEST(ResultWindow, WhereResultsAreHeldChangesNoBit) {
   ASSERT_GT(width, 0) << "the paper's law keeps tangential history";
   const Particles start = mixture(m, 5u);
   Pass plain(start, m, width, 0), ring(start, m, width, ~std::size_t{0}), full(start, m, width, 64);
+  Pass tight(start, m, width, ~std::size_t{0});
+  tight.touch.ring_without_margin = true; // no spare record: a result kept too short is lost
   ASSERT_GT(plain.pairs.size(), kOwned) << "a scene this sparse tests little";
 
   std::mt19937_64 rng(9u);
@@ -117,10 +125,11 @@ TEST(ResultWindow, WhereResultsAreHeldChangesNoBit) {
   std::size_t reused = 0, overflowed = 0, began = 0, ended = 0;
   std::vector<std::int32_t> before;
   for (int pass = 0; pass < 5; ++pass) {
-    for (Pass* layout : {&plain, &ring, &full}) layout->run(law, m, dt);
+    for (Pass* layout : {&plain, &ring, &full, &tight}) layout->run(law, m, dt);
     SCOPED_TRACE("pass " + std::to_string(pass));
     EXPECT_TRUE(same_state(plain.p, ring.p)) << "the ring sized from the last pass";
     EXPECT_TRUE(same_state(plain.p, full.p)) << "a ring that is always full";
+    EXPECT_TRUE(same_state(plain.p, tight.p)) << "a ring without a margin";
     EXPECT_EQ(plain.touch.pair, ring.touch.pair);
     EXPECT_EQ(plain.touch.ring_written, 0u) << "no ring: every result in the overflow";
     if (pass > 0) { // the first pass has no last pass to size the ring from
@@ -146,7 +155,7 @@ TEST(ResultWindow, WhereResultsAreHeldChangesNoBit) {
     // Move every particle a little: some contacts end, others begin.
     for (std::size_t i = 0; i < start.size(); ++i) {
       const Vec3 step(jitter(rng), jitter(rng), jitter(rng));
-      for (Pass* layout : {&plain, &ring, &full}) layout->p.x[i] += step;
+      for (Pass* layout : {&plain, &ring, &full, &tight}) layout->p.x[i] += step;
     }
   }
   EXPECT_GT(reused, 0u);
