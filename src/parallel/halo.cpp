@@ -149,13 +149,7 @@ Halo::relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uin
     for (std::size_t q = 0; q < send_[r].size(); ++q)
       if (relisted[static_cast<std::size_t>(send_[r][q])])
         resets[r].push_back(static_cast<std::int32_t>(q));
-  for (const auto& [rank, slot] : copies) {
-    const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
-    if (it == ranks_.end() || *it != rank) // the caller asked for a copy outside the plan
-      throw std::logic_error("Halo::relist_exchange: rank " + std::to_string(rank) +
-                             " is no neighbour of rank " + std::to_string(rank_));
-    fresh[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
-  }
+  for (const auto& [rank, slot] : copies) fresh[neighbor_index(rank)].push_back(slot);
   std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(2));
   std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(2));
   for (std::size_t r = 0; r < nr; ++r)
@@ -204,14 +198,20 @@ void Halo::shift_ghosts(std::int32_t k) {
     for (std::int32_t& g : slots) g += k;
 }
 
-void Halo::add_send(int rank, std::int32_t slot) {
+std::size_t Halo::neighbor_index(int rank) const {
   const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
-  send_[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
+  if (it == ranks_.end() || *it != rank) // a caller asked for a copy outside the plan
+    throw std::logic_error("Halo: rank " + std::to_string(rank) + " is no neighbour of rank " +
+                           std::to_string(rank_));
+  return static_cast<std::size_t>(it - ranks_.begin());
+}
+
+void Halo::add_send(int rank, std::int32_t slot) {
+  send_[neighbor_index(rank)].push_back(slot);
 }
 
 void Halo::add_recv(int rank, std::int32_t slot) {
-  const auto it = std::lower_bound(ranks_.begin(), ranks_.end(), rank);
-  recv_slots_[static_cast<std::size_t>(it - ranks_.begin())].push_back(slot);
+  recv_slots_[neighbor_index(rank)].push_back(slot);
 }
 
 std::size_t Halo::ghosts_received() const {

@@ -49,6 +49,7 @@ public:
   const std::vector<int>& neighbor_ranks() const { return ranks_; }
 
 private:
+  std::size_t neighbor_index(int rank) const; // into ranks_; throws for a rank not in it
   int rank_ = 0;
   std::int64_t map_version_ = 0;                      // of the map ranks_ was derived from
   std::vector<int> ranks_;                            // neighbouring ranks, ascending
