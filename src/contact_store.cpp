@@ -119,12 +119,11 @@ void ContactStore::select_walls(const std::vector<std::int32_t>& touching) {
   finish(touching, wall_slot_, wall_holders_, wall_hist_, wall_spare_);
 }
 
-ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
-                                      const GatherList& gather, const WallList& walls) const {
-  ParticleRecords out;
+// Appends owned slot i's records (pairs by its gather order, then walls) to `out`.
+void ContactStore::append_records(const Particles& p, const PairList& pairs,
+                                  const GatherList& gather, const WallList& walls, std::size_t i,
+                                  std::vector<HistoryRecord>& out) const {
   const std::size_t n = p.n_owned;
-  out.offset.assign(n + 1, 0);
-  if (width_ == 0) return out;
   // Lists of an earlier particle set (cleared since the last change) hold nothing. The store's
   // own slots, not the pass's touching indices: they are the same after a force pass, and stay
   // right after a re-listing renumbered the candidates.
@@ -134,36 +133,57 @@ ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
     return static_cast<std::size_t>(k) < slot.size() ? slot[static_cast<std::size_t>(k)] : -1;
   };
   const auto uw = static_cast<std::size_t>(width_);
-  const std::size_t held = pair_hist_.size() / uw - pair_free_.size();
+  HistoryRecord rec{};
+  rec.owner = p.id[i];
+  if (have_pairs) {
+    for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
+      const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
+      const std::int32_t c = GatherList::candidate_of(e);
+      const std::int32_t tt = slot_of(pair_slot_, c);
+      if (tt < 0) continue;
+      const auto t = static_cast<std::size_t>(tt);
+      const auto k = static_cast<std::size_t>(c);
+      rec.partner = p.id[static_cast<std::size_t>(GatherList::is_a(e) ? pairs.b[k] : pairs.a[k])];
+      rec.element = 0;
+      std::copy_n(&pair_hist_[t * uw], uw, rec.value);
+      out.push_back(rec);
+    }
+  }
+  if (have_walls) {
+    for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
+      const std::int32_t t = slot_of(wall_slot_, k);
+      if (t < 0) continue;
+      rec.partner = wall_partner(walls.wall[static_cast<std::size_t>(k)]);
+      rec.element = walls.element[static_cast<std::size_t>(k)];
+      std::copy_n(&wall_hist_[static_cast<std::size_t>(t) * uw], uw, rec.value);
+      out.push_back(rec);
+    }
+  }
+}
+
+ParticleRecords ContactStore::collect(const Particles& p, const PairList& pairs,
+                                      const GatherList& gather, const WallList& walls) const {
+  ParticleRecords out;
+  const std::size_t n = p.n_owned;
+  out.offset.assign(n + 1, 0);
+  if (width_ == 0) return out;
+  const std::size_t held = pair_hist_.size() / static_cast<std::size_t>(width_) - pair_free_.size();
   out.records.reserve(2 * held + wall_holders_.size()); // both owned ends, at most
   for (std::size_t i = 0; i < n; ++i) {
-    HistoryRecord rec{};
-    rec.owner = p.id[i];
-    if (have_pairs) {
-      for (auto s = gather.offset[i]; s < gather.offset[i + 1]; ++s) {
-        const std::int32_t e = gather.entry[static_cast<std::size_t>(s)];
-        const std::int32_t c = GatherList::candidate_of(e);
-        const std::int32_t tt = slot_of(pair_slot_, c);
-        if (tt < 0) continue;
-        const auto t = static_cast<std::size_t>(tt);
-        const auto k = static_cast<std::size_t>(c);
-        rec.partner = p.id[static_cast<std::size_t>(GatherList::is_a(e) ? pairs.b[k] : pairs.a[k])];
-        rec.element = 0;
-        std::copy_n(&pair_hist_[t * uw], uw, rec.value);
-        out.records.push_back(rec);
-      }
-    }
-    if (have_walls) {
-      for (auto k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
-        const std::int32_t t = slot_of(wall_slot_, k);
-        if (t < 0) continue;
-        rec.partner = wall_partner(walls.wall[static_cast<std::size_t>(k)]);
-        rec.element = walls.element[static_cast<std::size_t>(k)];
-        std::copy_n(&wall_hist_[static_cast<std::size_t>(t) * uw], uw, rec.value);
-        out.records.push_back(rec);
-      }
-    }
+    append_records(p, pairs, gather, walls, i, out.records);
     out.offset[i + 1] = static_cast<std::int32_t>(out.records.size());
+  }
+  return out;
+}
+
+ParticleRecords ContactStore::records_of(const Particles& p, const PairList& pairs,
+                                         const GatherList& gather, const WallList& walls,
+                                         const std::vector<std::int32_t>& slots) const {
+  ParticleRecords out;
+  for (std::int32_t i : slots) {
+    if (width_ > 0)
+      append_records(p, pairs, gather, walls, static_cast<std::size_t>(i), out.records);
+    out.offset.push_back(static_cast<std::int32_t>(out.records.size()));
   }
   return out;
 }
@@ -270,7 +290,47 @@ void ContactStore::begin_relist(const Particles& p, const PairList& pairs,
   pair_slot_ = std::move(slot);
 }
 
+namespace {
+bool set_aside_less(ParticleId la, ParticleId lb, ParticleId ra, ParticleId rb) {
+  return la != ra ? la < ra : lb < rb;
+}
+} // namespace
+
+void ContactStore::take_set_aside(const std::vector<HistoryRecord>& received) {
+  if (width_ == 0) return;
+  const auto uw = static_cast<std::size_t>(width_);
+  const std::size_t own = set_aside_.size(); // sorted by begin_relist
+  for (const HistoryRecord& r : received) {
+    if (r.partner < 0) {
+      wall_set_aside_.push_back(r);
+      continue;
+    }
+    const ParticleId a = std::min(r.owner, r.partner), b = std::max(r.owner, r.partner);
+    const auto end = set_aside_.begin() + static_cast<std::ptrdiff_t>(own);
+    const auto it = std::lower_bound(
+        set_aside_.begin(), end, SetAside{a, b, 0},
+        [](const SetAside& l, const SetAside& x) { return set_aside_less(l.a, l.b, x.a, x.b); });
+    if (it != end && it->a == a && it->b == b) continue; // this rank held the same bits
+    std::int32_t s;
+    if (!pair_free_.empty()) {
+      s = pair_free_.back();
+      pair_free_.pop_back();
+    } else {
+      s = static_cast<std::int32_t>(pair_hist_.size() / uw);
+      reserve_gently(pair_hist_, pair_hist_.size() + uw);
+      pair_hist_.resize(pair_hist_.size() + uw);
+    }
+    std::copy_n(r.value, uw, &pair_hist_[static_cast<std::size_t>(s) * uw]);
+    set_aside_.push_back({a, b, s});
+  }
+  std::sort(set_aside_.begin(), set_aside_.end(), [](const SetAside& l, const SetAside& r) {
+    return set_aside_less(l.a, l.b, r.a, r.b);
+  });
+  std::sort(wall_set_aside_.begin(), wall_set_aside_.end(), record_less);
+}
+
 void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::size_t first_new,
+                              const WallList& walls,
                               const std::vector<std::int32_t>& wall_old_of_new) {
   if (width_ == 0) return;
   reserve_gently(pair_slot_, pairs.size());
@@ -296,6 +356,22 @@ void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::si
     wall_slot[k] = wall_slot_[static_cast<std::size_t>(old)];
     if (wall_slot[k] >= 0) wall_holders_.push_back(static_cast<std::int32_t>(k));
   }
+  // Wall contacts of particles handed to this rank: their history came with them.
+  const auto uw = static_cast<std::size_t>(width_);
+  for (std::size_t k = 0; k < wall_old_of_new.size() && !wall_set_aside_.empty(); ++k) {
+    if (wall_slot[k] >= 0) continue;
+    HistoryRecord key{};
+    key.owner = p.id[static_cast<std::size_t>(walls.particle[k])];
+    key.partner = wall_partner(walls.wall[k]);
+    key.element = walls.element[k];
+    const auto it =
+        std::lower_bound(wall_set_aside_.begin(), wall_set_aside_.end(), key, record_less);
+    if (it == wall_set_aside_.end() || record_less(key, *it)) continue;
+    wall_slot[k] = static_cast<std::int32_t>(wall_hist_.size() / uw);
+    wall_hist_.insert(wall_hist_.end(), it->value, it->value + uw);
+    wall_holders_.push_back(static_cast<std::int32_t>(k));
+  }
+  wall_set_aside_.clear();
   wall_slot_ = std::move(wall_slot);
 }
 

@@ -1,6 +1,7 @@
 #include "segdem/simulation.hpp"
 
 #include "segdem/force_pass.hpp"
+#include "segdem/handover.hpp"
 #include "segdem/neighbor.hpp"
 #include "segdem/parallel/migrate.hpp"
 #include "segdem/relist.hpp"
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -295,6 +297,17 @@ Simulation::ListUpdate Simulation::list_update_due() const {
   return static_cast<ListUpdate>(comm_.max(local)); // one global decision
 }
 
+// The ranks that own cell c or a cell next to it: where a particle of c is, owned or copied.
+std::vector<int> Simulation::holders(const std::array<int, 3>& c) const {
+  std::vector<int> r;
+  dec_.grid().for_each_neighbor(c, [&](CellIndex n) {
+    const int o = dec_.owner(n);
+    if (std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
+  });
+  std::sort(r.begin(), r.end());
+  return r;
+}
+
 // The other ranks that own a cell next to cell c: where the halo sends a particle of c.
 std::vector<int> Simulation::ranks_around(const std::array<int, 3>& c) const {
   std::vector<int> r;
@@ -376,54 +389,68 @@ bool Simulation::next_cells(const std::array<int, 3>& a, const std::array<int, 3
 }
 
 // Whether owned particle i can take a new reference position at a re-listing: it is still in
-// its cell, or it moved to a neighbouring cell of this rank whose neighbouring ranks include
-// all those of the old cell (relist_movers sends a copy to each new one). Anything else needs a
-// full rebuild: a change of owner, or a rank around the old cell but not the new, whose copy
-// would go stale. So a particle's copies are always on exactly the ranks around its reference
-// cell.
+// its cell; or it moved to a neighbouring cell of this rank (relist_movers sends a copy to
+// each rank around the new cell but not the old, and drops the copy on each rank around the
+// old cell but not the new); or it moved to a neighbouring cell of another rank and the ranks
+// holding the neighbourhoods of both cells are the same (relist_movers hands it to the new
+// cell's owner, which holds a copy of it; every other holder keeps its copy). Anything else
+// needs a full rebuild. So a particle's copies are always on exactly the ranks around its
+// reference cell, and its owner is the owner of that cell.
 bool Simulation::follows_at_relist(std::size_t i) const {
   const CellGrid& grid = dec_.grid();
   const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
   if (from == to) return true;
-  if (i >= p_.n_owned || !next_cells(from, to) || !grid.inside(to) ||
-      dec_.owner(grid.index(to)) != comm_.rank())
-    return false;
-  const std::vector<int> before = ranks_around(from), after = ranks_around(to);
-  return std::includes(after.begin(), after.end(), before.begin(), before.end());
+  if (i >= p_.n_owned || !next_cells(from, to) || !grid.inside(to)) return false;
+  if (dec_.owner(grid.index(to)) != comm_.rank()) return holders(from) == holders(to);
+  return true;
 }
 
 // The owners decide: each rank takes its movers (list_update_due() checked that they can
 // follow) and the owned particles half way through their allowance that can follow too (each
 // falling particle would otherwise ask for its own re-listing, and a stream of a few hundred
 // would re-list every step), and tells their copies (Halo::relist_exchange), sending a copy
-// to a rank a particle came next to. All of them, owned and ghosts, get a new reference
-// position and allowance (the same function of the same bits everywhere) and their candidates
-// are found again; everything else stays.
+// to a rank a particle came next to and handing a particle that came into another rank's cell
+// to that rank, with its history. All of them, owned and ghosts, get a new reference position
+// and allowance (the same function of the same bits everywhere) and their candidates are found
+// again; everything else stays.
 void Simulation::relist_movers() {
   ScopedPhase t(timers_, Phase::Lists);
   const CellGrid& grid = dec_.grid();
   std::vector<std::uint8_t> is_mover(p_.n_owned, 0);
-  std::vector<std::pair<int, std::int32_t>> copies;
+  std::vector<std::pair<int, std::int32_t>> copies, drops;
+  std::vector<Halo::Handover> handovers;
   for (std::size_t i = 0; i < p_.n_owned; ++i) {
     const double d2 = (p_.x[i] - p_.x_rebuild[i]).squaredNorm(), a2 = allow_[i] * allow_[i];
     if (4 * d2 <= a2 || !follows_at_relist(i)) continue; // (a mover beyond it always follows)
     is_mover[i] = 1;
     const auto from = grid.coords(p_.x_rebuild[i]), to = grid.coords(p_.x[i]);
     if (from == to) continue;
-    const std::vector<int> before = ranks_around(from);
-    for (int r : ranks_around(to))
+    if (const int owner = dec_.owner(grid.index(to)); owner != comm_.rank()) {
+      handovers.push_back({static_cast<std::int32_t>(i), owner});
+      continue;
+    }
+    const std::vector<int> before = ranks_around(from), after = ranks_around(to);
+    for (int r : after)
       if (!std::binary_search(before.begin(), before.end(), r))
         copies.emplace_back(r, static_cast<std::int32_t>(i));
+    for (int r : before)
+      if (!std::binary_search(after.begin(), after.end(), r))
+        drops.emplace_back(r, static_cast<std::int32_t>(i));
   }
-  const std::vector<std::int32_t> ghosts = halo_.relist_exchange(comm_, p_, is_mover, copies);
+  std::vector<std::int32_t> leaving;
+  for (const Halo::Handover& h : handovers) leaving.push_back(h.slot);
+  const ParticleRecords records = store_.records_of(p_, pairs_, gather_, walls_, leaving);
+  Halo::RelistIn got =
+      halo_.relist_exchange(comm_, p_, is_mover, copies, drops, handovers, records);
   copies_sent_ += static_cast<std::int64_t>(copies.size());
+  copies_dropped_ += static_cast<std::int64_t>(drops.size());
+  handovers_ += static_cast<std::int64_t>(handovers.size());
+  handed_records_ += static_cast<std::int64_t>(records.records.size());
   is_mover.resize(p_.size(), 0);
-  for (std::int32_t g : ghosts) is_mover[static_cast<std::size_t>(g)] = 1;
+  for (std::int32_t g : got.flagged) is_mover[static_cast<std::size_t>(g)] = 1;
   allow_.resize(p_.size());
-  std::vector<std::int32_t> movers;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (!is_mover[i]) continue;
-    movers.push_back(static_cast<std::int32_t>(i));
     p_.x_rebuild[i] = p_.x[i];
     allow_[i] = allowance_(p_.v[i].norm(), p_.radius[i]);
   }
@@ -431,13 +458,118 @@ void Simulation::relist_movers() {
   store_.begin_relist(p_, pairs_, new_of_old);
   drop_pairs(new_of_old, pairs_);
   remap_gather_list(new_of_old, gather_);
+  store_.take_set_aside(got.records);
+  std::vector<std::int32_t> wall_of_reordered; // identity unless a handover reorders the slots
+  const bool reorder =
+      !leaving.empty() || !got.arrivals.empty() || !got.new_owner.empty() || !got.dropped.empty();
+  if (reorder) wall_of_reordered = hand_over(leaving, handovers, got, is_mover);
+  std::vector<std::int32_t> movers;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (is_mover[i]) movers.push_back(static_cast<std::int32_t>(i));
   const std::size_t first_new = pairs_.size();
   add_pairs_of_movers(p_, allow_, movers, is_mover, materials_.n_species(), pairs_);
   extend_gather_list(p_, pairs_, first_new, gather_);
   std::vector<std::int32_t> wall_old_of_new;
   relist_walls(p_, scene_.walls, allow_, is_mover, walls_, wall_old_of_new);
-  store_.end_relist(p_, pairs_, first_new, wall_old_of_new);
+  if (reorder)
+    for (std::int32_t& k : wall_old_of_new)
+      if (k >= 0) k = wall_of_reordered[static_cast<std::size_t>(k)];
+  store_.end_relist(p_, pairs_, first_new, walls_, wall_old_of_new);
+  halo_.check_plan(comm_);
   ++relists_;
+  if (check_copies_) check_copies();
+}
+
+// The invariant re-listings keep, checked from scratch (tests): every particle is owned by
+// the owner of its reference cell, and its copies are on exactly the other ranks around that
+// cell, each with the owner's reference position and allowance, bit for bit. Collective.
+void Simulation::check_copies() const {
+  struct Copy {
+    ParticleId id;
+    std::int64_t holder;
+    double x_rebuild[3], allow;
+  };
+  const auto less = [](const Copy& a, const Copy& b) {
+    return a.id != b.id ? a.id < b.id : a.holder < b.holder;
+  };
+  const CellGrid& grid = dec_.grid();
+  std::vector<Copy> expected, held;
+  std::string wrong_owner;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    Copy c{p_.id[i],
+           comm_.rank(),
+           {p_.x_rebuild[i][0], p_.x_rebuild[i][1], p_.x_rebuild[i][2]},
+           allow_[i]};
+    if (i >= p_.n_owned) {
+      held.push_back(c);
+      continue;
+    }
+    const auto cell = grid.coords(p_.x_rebuild[i]);
+    if (wrong_owner.empty() && dec_.owner(grid.index(cell)) != comm_.rank())
+      wrong_owner = "particle " + std::to_string(p_.id[i]) + " is owned by rank " +
+                    std::to_string(comm_.rank()) + ", not by its reference cell's owner";
+    for (int r : ranks_around(cell)) {
+      c.holder = r;
+      expected.push_back(c);
+    }
+  }
+  std::vector<Copy> all_expected = comm_.all_gather_v(expected),
+                    all_held = comm_.all_gather_v(held);
+  std::sort(all_expected.begin(), all_expected.end(), less);
+  std::sort(all_held.begin(), all_held.end(), less);
+  std::string msg = wrong_owner;
+  const std::size_t n = std::min(all_expected.size(), all_held.size());
+  for (std::size_t k = 0; k < n && msg.empty(); ++k) {
+    const Copy &e = all_expected[k], &h = all_held[k];
+    if (e.id != h.id || e.holder != h.holder)
+      msg = "particle " + std::to_string(less(e, h) ? e.id : h.id) + ": copies where a rebuild " +
+            "would not put them, or missing";
+    else if (std::memcmp(e.x_rebuild, h.x_rebuild, sizeof e.x_rebuild) != 0 ||
+             std::memcmp(&e.allow, &h.allow, sizeof e.allow) != 0)
+      msg = "particle " + std::to_string(e.id) + ": its copy on rank " + std::to_string(h.holder) +
+            " has another reference position or allowance";
+  }
+  if (msg.empty() && all_expected.size() != all_held.size())
+    msg = std::to_string(all_held.size()) + " copies held where a rebuild would make " +
+          std::to_string(all_expected.size());
+  const Comm::Failure f = comm_.first_failure(msg.empty() ? 0 : 1, msg);
+  if (f.code != 0)
+    throw std::logic_error("after the re-listing at step " + std::to_string(step_) + ": " +
+                           f.message);
+}
+
+// The slots change sides (handover.hpp): the particles that left here become ghosts, those
+// handed here become owned, the copies no longer needed go, the lists and the halo plan follow.
+// Returns the old index of each wall candidate of the reordered wall list.
+std::vector<std::int32_t> Simulation::hand_over(const std::vector<std::int32_t>& leaving,
+                                                const std::vector<Halo::Handover>& handovers,
+                                                const Halo::RelistIn& got,
+                                                std::vector<std::uint8_t>& is_mover) {
+  const SlotOrder order = handover_order(p_, leaving, got.arrivals, got.dropped);
+  // A particle that left keeps only the fields a copy has (its force pass is elsewhere now).
+  for (std::int32_t s : leaving) {
+    const auto i = static_cast<std::size_t>(s);
+    p_.f[i] = Vec3::Zero();
+    p_.torque[i] = Vec3::Zero();
+  }
+  reorder_particles(order, p_);
+  reorder_by_slot(order, allow_);
+  reorder_by_slot(order, is_mover);
+  renumber_pairs(order, pairs_);
+  reorder_gather_rows(order, gather_);
+  std::vector<std::int32_t> wall_of_reordered = reorder_wall_rows(order, walls_);
+  std::vector<std::pair<std::int32_t, int>> now_ghost;
+  for (const Halo::Handover& h : handovers)
+    now_ghost.emplace_back(order.new_of_old[static_cast<std::size_t>(h.slot)], h.to);
+  for (const auto& [slot, owner] : got.new_owner)
+    now_ghost.emplace_back(order.new_of_old[static_cast<std::size_t>(slot)], owner);
+  std::vector<std::pair<std::int32_t, std::vector<int>>> now_owned;
+  for (std::int32_t g : got.arrivals) {
+    const std::int32_t k = order.new_of_old[static_cast<std::size_t>(g)];
+    now_owned.emplace_back(k, ranks_around(dec_.grid().coords(p_.x[static_cast<std::size_t>(k)])));
+  }
+  halo_.reassign(order, p_, now_ghost, now_owned);
+  return wall_of_reordered;
 }
 
 void Simulation::set_cell_owners(std::vector<int> owner) {

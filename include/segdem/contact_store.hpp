@@ -76,8 +76,14 @@ public:
   // its ids, and the walls theirs through the new wall list's old index (-1: new).
   void begin_relist(const Particles& p, const PairList& pairs,
                     const std::vector<std::int32_t>& new_of_old);
+  // Between the two, take_set_aside() adds the history of particles handed to this rank by
+  // another (handover.hpp): the pair records this rank did not hold itself, and the walls'.
+  void take_set_aside(const std::vector<HistoryRecord>& received);
   void end_relist(const Particles& p, const PairList& pairs, std::size_t first_new,
-                  const std::vector<std::int32_t>& wall_old_of_new);
+                  const WallList& walls, const std::vector<std::int32_t>& wall_old_of_new);
+  // The records of the given owned slots, grouped in their order (a handover sends them).
+  ParticleRecords records_of(const Particles& p, const PairList& pairs, const GatherList& gather,
+                             const WallList& walls, const std::vector<std::int32_t>& slots) const;
   // Every touching contact's record, one per owned member (for checkpoints).
   std::vector<HistoryRecord> records(const Particles& p, const PairList& pairs,
                                      const GatherList& gather, const WallList& walls) const;
@@ -87,6 +93,8 @@ public:
 private:
   ParticleRecords collect(const Particles& p, const PairList& pairs, const GatherList& gather,
                           const WallList& walls) const;
+  void append_records(const Particles& p, const PairList& pairs, const GatherList& gather,
+                      const WallList& walls, std::size_t i, std::vector<HistoryRecord>& out) const;
   // Gives the held pair slots anew in candidate order, so that the pass reads the history in
   // the order it walks the candidates (attach() hands slots out in gather order, and a contact
   // that begins takes a freed slot anywhere). Frees every slot no candidate holds.
@@ -113,7 +121,8 @@ private:
     ParticleId a, b;   // the pair's ids, a < b
     std::int32_t slot; // its history in pair_hist_
   };
-  std::vector<SetAside> set_aside_; // between begin_relist() and end_relist()
+  std::vector<SetAside> set_aside_;           // between begin_relist() and end_relist()
+  std::vector<HistoryRecord> wall_set_aside_; // handed over with their particles, sorted
 };
 
 } // namespace segdem

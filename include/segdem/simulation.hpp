@@ -84,7 +84,15 @@ public:
   std::int64_t relists() const { return relists_; }
   // Ghost copies a re-listing sent to a rank a mover came next to (this rank's).
   std::int64_t copies_sent_at_relists() const { return copies_sent_; }
+  std::int64_t copies_dropped_at_relists() const { return copies_dropped_; }
+  // Particles this rank handed to another owner at re-listings (instead of a full rebuild).
+  std::int64_t handovers_at_relists() const { return handovers_; }
+  // The contact history records that went with them.
+  std::int64_t history_handed_over() const { return handed_records_; }
   void set_relisting(bool on) { relisting_ = on; }
+  // After every re-listing, checks from scratch that each particle's copies are where a full
+  // rebuild would put them, with the owner's reference (tests; collective; std::logic_error).
+  void set_check_copies(bool on) { check_copies_ = on; }
   std::int64_t list_insertions() const { return list_insertions_; }
   // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
   PairKernel pair_kernel() const { return kernel_; }
@@ -115,7 +123,13 @@ private:
   ListUpdate list_update_due() const;                       // collective
   void rebuild();
   void relist_movers();
+  void check_copies() const;
   std::vector<int> ranks_around(const std::array<int, 3>& cell) const;
+  std::vector<int> holders(const std::array<int, 3>& cell) const;
+  std::vector<std::int32_t> hand_over(const std::vector<std::int32_t>& leaving,
+                                      const std::vector<Halo::Handover>& handovers,
+                                      const Halo::RelistIn& got,
+                                      std::vector<std::uint8_t>& is_mover);
   bool follows_at_relist(std::size_t i) const;
   static bool next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b);
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
@@ -150,7 +164,11 @@ private:
   std::int64_t list_insertions_ = 0; // feed events added to the lists without a rebuild
   std::int64_t relists_ = 0;
   std::int64_t copies_sent_ = 0;
+  std::int64_t copies_dropped_ = 0; // copies left behind by movers, dropped at re-listings
+  std::int64_t handovers_ = 0;      // particles this rank handed to another at re-listings
+  std::int64_t handed_records_ = 0; // and their history records
   bool relisting_ = true;
+  bool check_copies_ = false;
   // How far each particle here (owned and ghosts) may move from x_rebuild before its
   // candidates expire.
   std::vector<double> allow_;

@@ -520,11 +520,13 @@ int run(const RunOptions& opt, const Comm& comm) {
   print_timing_table(sim, comm, wall, log);
   balance_log.print_summary(sim, wall, log);
   report_memory(comm, "at the end", log, opt.report_memory);
+  const std::int64_t handed_over = comm.sum(sim.handovers_at_relists());
   if (comm.is_root()) {
     print_feed_report(sim, log);
     log << "performance: " << progress.ns_per_particle_step()
         << " ns per particle-step (core time), " << sim.rebuilds() << " neighbour rebuilds and "
-        << sim.relists() << " re-listings of the movers, "
+        << sim.relists() << " re-listings of the movers (" << handed_over
+        << " particles handed to another rank), "
         << (sim.particles_expected() > 0
                 ? static_cast<double>(memory) / static_cast<double>(sim.particles_expected())
                 : 0.0)

@@ -13,8 +13,13 @@ namespace {
 
 // A ghost record: the registry's ghosted fields of one particle, packed (particle_fields.hpp).
 constexpr std::size_t kGhostBytes = packed_bytes(kGhosted);
+// A migration record: the fields that travel when a particle changes owner.
+constexpr std::size_t kFullBytes = packed_bytes(kMigrated);
 
 constexpr int kTagCount = 101, kTagGhost = 102, kTagRefresh = 103;
+
+// What becomes of a copy at a re-listing, besides a new owner's rank.
+constexpr std::int32_t kRelisted = -1, kDropped = -2;
 
 // Sends one buffer to and receives one buffer from each neighbour (sizes known on both sides).
 template <class T>
@@ -33,6 +38,13 @@ void exchange(const Comm& comm, const std::vector<int>& ranks,
               comm.raw(), &req.back());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+}
+
+double* put3(double* o, const Vec3& v) {
+  o[0] = v[0];
+  o[1] = v[1];
+  o[2] = v[2];
+  return o + 3;
 }
 
 int refresh_width(const GhostFields& f) {
@@ -105,14 +117,16 @@ void Halo::refresh(const Comm& comm, Particles& p) {
   auto& out = out_;
   auto& in = in_;
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
-    out[r].clear();
+    // Sized once and written through a pointer: push_back's capacity checks made packing
+    // cost twice the message time.
+    out[r].resize(send_[r].size() * static_cast<std::size_t>(w));
+    double* o = out[r].data();
     for (std::int32_t i : send_[r]) {
-      for (int d = 0; d < 3; ++d) out[r].push_back(p.x[i][d]);
-      if (fields_.velocity)
-        for (int d = 0; d < 3; ++d) out[r].push_back(p.v[i][d]);
-      if (fields_.omega)
-        for (int d = 0; d < 3; ++d) out[r].push_back(p.omega[i][d]);
-      if (fields_.contacts) out[r].push_back(static_cast<double>(p.contacts[i]));
+      const auto k = static_cast<std::size_t>(i);
+      o = put3(o, p.x[k]);
+      if (fields_.velocity) o = put3(o, p.v[k]);
+      if (fields_.omega) o = put3(o, p.omega[k]);
+      if (fields_.contacts) *o++ = static_cast<double>(p.contacts[k]);
     }
     in[r].resize(recv_slots_[r].size() * static_cast<std::size_t>(w));
   }
@@ -137,60 +151,188 @@ void Halo::refresh(const Comm& comm, Particles& p) {
   }
 }
 
-std::vector<std::int32_t>
-Halo::relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& relisted,
-                      const std::vector<std::pair<int, std::int32_t>>& copies) {
-  std::vector<std::int32_t> out_slots;
-  if (ranks_.empty()) return out_slots;
+Halo::RelistIn Halo::relist_exchange(const Comm& comm, Particles& p,
+                                     const std::vector<std::uint8_t>& relisted,
+                                     const std::vector<std::pair<int, std::int32_t>>& copies,
+                                     const std::vector<std::pair<int, std::int32_t>>& drops,
+                                     const std::vector<Handover>& handovers,
+                                     const ParticleRecords& handover_records) {
+  RelistIn got;
+  if (ranks_.empty()) return got;
   const std::size_t nr = ranks_.size();
-  // Per neighbour: the positions in its send list of the relisted particles, and the new copies.
-  std::vector<std::vector<std::int32_t>> resets(nr), fresh(nr);
+  std::vector<int> new_owner(p.n_owned, kRelisted);
+  for (const Handover& h : handovers) new_owner[static_cast<std::size_t>(h.slot)] = h.to;
+  // Per neighbour: (position in its send list, what becomes of the copy) of the relisted
+  // particles, the new copies, and the handovers to it (position, index into `handovers`).
+  // The copy takes a new reference (kRelisted), is dropped (kDropped: the particle left its
+  // neighbourhood) or has a new owner (that rank).
+  std::vector<std::vector<std::int32_t>> resets(nr), fresh(nr), hands(nr), dropped(nr);
+  for (const auto& [rank, slot] : drops) dropped[neighbor_index(rank)].push_back(slot);
+  for (auto& d : dropped) std::sort(d.begin(), d.end());
   for (std::size_t r = 0; r < nr; ++r)
-    for (std::size_t q = 0; q < send_[r].size(); ++q)
-      if (relisted[static_cast<std::size_t>(send_[r][q])])
-        resets[r].push_back(static_cast<std::int32_t>(q));
+    for (std::size_t q = 0; q < send_[r].size(); ++q) {
+      const std::int32_t i = send_[r][q];
+      if (!relisted[static_cast<std::size_t>(i)]) continue;
+      const bool drop = std::binary_search(dropped[r].begin(), dropped[r].end(), i);
+      resets[r].push_back(static_cast<std::int32_t>(q));
+      resets[r].push_back(drop ? kDropped : new_owner[static_cast<std::size_t>(i)]);
+    }
   for (const auto& [rank, slot] : copies) fresh[neighbor_index(rank)].push_back(slot);
-  std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(2));
-  std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(2));
-  for (std::size_t r = 0; r < nr; ++r)
-    n_out[r] = {static_cast<std::int64_t>(resets[r].size()),
-                static_cast<std::int64_t>(fresh[r].size())};
+  for (std::size_t h = 0; h < handovers.size(); ++h) {
+    const std::size_t r = neighbor_index(handovers[h].to);
+    const auto it = std::find(send_[r].begin(), send_[r].end(), handovers[h].slot);
+    if (it == send_[r].end()) // the new owner holds no copy: the caller broke the rule
+      throw std::logic_error("Halo: handover of a particle rank " +
+                             std::to_string(handovers[h].to) + " holds no copy of");
+    hands[r].push_back(static_cast<std::int32_t>(it - send_[r].begin()));
+    hands[r].push_back(static_cast<std::int32_t>(h));
+  }
+  std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(4));
+  std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(4));
+  for (std::size_t r = 0; r < nr; ++r) {
+    std::int64_t n_hist = 0;
+    for (std::size_t k = 1; k < hands[r].size(); k += 2) {
+      const auto h = static_cast<std::size_t>(hands[r][k]);
+      n_hist += handover_records.offset[h + 1] - handover_records.offset[h];
+    }
+    n_out[r] = {static_cast<std::int64_t>(resets[r].size() / 2),
+                static_cast<std::int64_t>(fresh[r].size()),
+                static_cast<std::int64_t>(hands[r].size() / 2), n_hist};
+  }
   exchange(comm, ranks_, n_out, n_in, kTagCount);
-  // One message each way: the reset positions, then the new copies' records.
-  constexpr std::size_t kPos = sizeof(std::int32_t);
+  // One message each way: the resets, the new copies' records, the handed particles (position,
+  // record count, full record), then their history records.
+  constexpr std::size_t kInt = sizeof(std::int32_t), kHand = 2 * kInt + kFullBytes;
+  constexpr std::size_t kRec = sizeof(HistoryRecord);
+  const auto bytes = [&](const std::vector<std::int64_t>& n) {
+    return static_cast<std::size_t>(n[0]) * 2 * kInt +
+           static_cast<std::size_t>(n[1]) * kGhostBytes + static_cast<std::size_t>(n[2]) * kHand +
+           static_cast<std::size_t>(n[3]) * kRec;
+  };
   std::vector<std::vector<char>> out(nr), in(nr);
   for (std::size_t r = 0; r < nr; ++r) {
-    out[r].resize(resets[r].size() * kPos + fresh[r].size() * kGhostBytes);
-    if (!resets[r].empty()) std::memcpy(out[r].data(), resets[r].data(), resets[r].size() * kPos);
-    char* rec = out[r].data() + resets[r].size() * kPos;
-    for (std::size_t k = 0; k < fresh[r].size(); ++k) {
-      pack_particle(p, static_cast<std::size_t>(fresh[r][k]), kGhosted, rec + k * kGhostBytes);
+    out[r].resize(bytes(n_out[r]));
+    char* o = out[r].data();
+    if (!resets[r].empty()) std::memcpy(o, resets[r].data(), resets[r].size() * kInt);
+    o += resets[r].size() * kInt;
+    if (!dropped[r].empty()) // (the receiver drops the same copies, keeping the others' order)
+      std::erase_if(send_[r], [&](std::int32_t i) {
+        return std::binary_search(dropped[r].begin(), dropped[r].end(), i);
+      });
+    for (std::size_t k = 0; k < fresh[r].size(); ++k, o += kGhostBytes) {
+      pack_particle(p, static_cast<std::size_t>(fresh[r][k]), kGhosted, o);
       send_[r].push_back(fresh[r][k]); // refreshed from now on, in the order the copies went
     }
-    in[r].resize(static_cast<std::size_t>(n_in[r][0]) * kPos +
-                 static_cast<std::size_t>(n_in[r][1]) * kGhostBytes);
+    char* hist = o + (hands[r].size() / 2) * kHand;
+    for (std::size_t k = 0; k < hands[r].size(); k += 2, o += kHand) {
+      const auto h = static_cast<std::size_t>(hands[r][k + 1]);
+      const std::int32_t lo = handover_records.offset[h], hi = handover_records.offset[h + 1];
+      const std::int32_t head[2] = {hands[r][k], hi - lo};
+      std::memcpy(o, head, 2 * kInt);
+      pack_particle(p, static_cast<std::size_t>(handovers[h].slot), kMigrated, o + 2 * kInt);
+      const auto n = static_cast<std::size_t>(hi - lo);
+      if (n > 0)
+        std::memcpy(hist, &handover_records.records[static_cast<std::size_t>(lo)], n * kRec);
+      hist += n * kRec;
+    }
+    in[r].resize(bytes(n_in[r]));
   }
   exchange(comm, ranks_, out, in, kTagGhost);
   std::size_t n_new = 0;
+  std::vector<std::int32_t> pos; // (positions of the resets and handovers)
   for (std::size_t r = 0; r < nr; ++r) {
-    for (std::int64_t k = 0; k < n_in[r][0]; ++k) {
-      std::int32_t q;
-      std::memcpy(&q, in[r].data() + static_cast<std::size_t>(k) * kPos, kPos);
-      out_slots.push_back(recv_slots_[r][static_cast<std::size_t>(q)]);
+    const char* q = in[r].data();
+    pos.resize(static_cast<std::size_t>(2 * n_in[r][0]));
+    if (!pos.empty()) std::memcpy(pos.data(), q, pos.size() * kInt);
+    q += pos.size() * kInt;
+    for (std::size_t k = 0; k < pos.size(); k += 2) {
+      const std::int32_t g = recv_slots_[r][static_cast<std::size_t>(pos[k])];
+      got.flagged.push_back(g);
+      if (pos[k + 1] == kDropped) got.dropped.push_back(g);
+      if (pos[k + 1] >= 0 && pos[k + 1] != rank_) got.new_owner.emplace_back(g, pos[k + 1]);
+    }
+    q += static_cast<std::size_t>(n_in[r][1]) * kGhostBytes; // (unpacked below)
+    const char* hist = q + static_cast<std::size_t>(n_in[r][2]) * kHand;
+    for (std::int64_t k = 0; k < n_in[r][2]; ++k, q += kHand) {
+      std::int32_t head[2];
+      std::memcpy(head, q, 2 * kInt);
+      const std::int32_t g = recv_slots_[r][static_cast<std::size_t>(head[0])];
+      unpack_particle(p, static_cast<std::size_t>(g), kMigrated, q + 2 * kInt);
+      got.arrivals.push_back(g);
+      const std::size_t first = got.records.size();
+      got.records.resize(first + static_cast<std::size_t>(head[1]));
+      if (head[1] > 0)
+        std::memcpy(&got.records[first], hist, static_cast<std::size_t>(head[1]) * kRec);
+      hist += static_cast<std::size_t>(head[1]) * kRec;
     }
     n_new += static_cast<std::size_t>(n_in[r][1]);
   }
   std::size_t g = p.size();
   p.resize(g + n_new);
   for (std::size_t r = 0; r < nr; ++r) {
-    const char* rec = in[r].data() + static_cast<std::size_t>(n_in[r][0]) * kPos;
+    const char* rec = in[r].data() + static_cast<std::size_t>(n_in[r][0]) * 2 * kInt;
     for (std::int64_t k = 0; k < n_in[r][1]; ++k) {
       recv_slots_[r].push_back(static_cast<std::int32_t>(g));
-      out_slots.push_back(static_cast<std::int32_t>(g));
+      got.flagged.push_back(static_cast<std::int32_t>(g));
       unpack_particle(p, g++, kGhosted, rec + static_cast<std::size_t>(k) * kGhostBytes);
     }
   }
-  return out_slots;
+  return got;
+}
+
+void Halo::reassign(const SlotOrder& order, const Particles& p,
+                    const std::vector<std::pair<std::int32_t, int>>& now_ghost,
+                    const std::vector<std::pair<std::int32_t, std::vector<int>>>& now_owned) {
+  if (ranks_.empty()) return;
+  std::vector<std::uint8_t> reowned(p.size(), 0);
+  for (const auto& [slot, owner] : now_ghost) reowned[static_cast<std::size_t>(slot)] = 1;
+  for (auto& list : send_) { // the particles that left are no longer sent from here
+    std::size_t n = 0;
+    for (std::int32_t s : list) {
+      const std::int32_t k = order.new_of_old[static_cast<std::size_t>(s)];
+      if (k >= 0 && static_cast<std::size_t>(k) < order.n_owned) list[n++] = k;
+    }
+    list.resize(n);
+  }
+  for (auto& list : recv_slots_) { // nor received from their old owner, here or elsewhere;
+    std::size_t n = 0;             // the dropped copies are gone
+    for (std::int32_t s : list) {
+      const std::int32_t k = order.new_of_old[static_cast<std::size_t>(s)];
+      if (k >= 0 && static_cast<std::size_t>(k) >= order.n_owned &&
+          !reowned[static_cast<std::size_t>(k)])
+        list[n++] = k;
+    }
+    list.resize(n);
+  }
+  // Both ends append in id order, so the refresh plan stays matched.
+  const auto id_less = [&](std::int32_t a, std::int32_t b) {
+    return p.id[static_cast<std::size_t>(a)] < p.id[static_cast<std::size_t>(b)];
+  };
+  std::vector<std::vector<std::int32_t>> sends(ranks_.size()), recvs(ranks_.size());
+  for (const auto& [slot, ranks] : now_owned)
+    for (int r : ranks) sends[neighbor_index(r)].push_back(slot);
+  for (const auto& [slot, owner] : now_ghost) recvs[neighbor_index(owner)].push_back(slot);
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    std::sort(sends[r].begin(), sends[r].end(), id_less);
+    std::sort(recvs[r].begin(), recvs[r].end(), id_less);
+    send_[r].insert(send_[r].end(), sends[r].begin(), sends[r].end());
+    recv_slots_[r].insert(recv_slots_[r].end(), recvs[r].begin(), recvs[r].end());
+  }
+}
+
+void Halo::check_plan(const Comm& comm) const {
+  if (ranks_.empty()) return;
+  std::vector<std::vector<std::int64_t>> n_out(ranks_.size(), std::vector<std::int64_t>(1));
+  std::vector<std::vector<std::int64_t>> n_in(ranks_.size(), std::vector<std::int64_t>(1));
+  for (std::size_t r = 0; r < ranks_.size(); ++r)
+    n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
+  exchange(comm, ranks_, n_out, n_in, kTagCount);
+  for (std::size_t r = 0; r < ranks_.size(); ++r)
+    if (n_in[r][0] != static_cast<std::int64_t>(recv_slots_[r].size()))
+      throw std::logic_error("Halo: rank " + std::to_string(ranks_[r]) + " sends " +
+                             std::to_string(n_in[r][0]) + " copies to rank " +
+                             std::to_string(rank_) + ", which expects " +
+                             std::to_string(recv_slots_[r].size()));
 }
 
 void Halo::shift_ghosts(std::int32_t k) {

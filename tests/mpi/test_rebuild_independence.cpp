@@ -75,6 +75,7 @@ Scene pour_scene(double skin) {
 struct Outcome {
   std::vector<StateRecord> state;
   std::int64_t rebuilds = 0, relists = 0, list_insertions = 0, pair_contacts = 0, copies = 0;
+  std::int64_t handovers = 0, handed_history = 0;
 };
 
 Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting = true) {
@@ -82,6 +83,7 @@ Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting 
   Simulation sim(pour_scene(skin), world);
   select_pair_kernel(sim, kernel, false);
   sim.set_relisting(relisting);
+  sim.set_check_copies(true); // after every re-listing
   sim.run_steps(steps);
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
@@ -90,12 +92,15 @@ Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting 
   o.list_insertions = world.sum(sim.list_insertions());
   o.pair_contacts = sim.stats().pair_contacts;
   o.copies = world.sum(sim.copies_sent_at_relists());
+  o.handovers = world.sum(sim.handovers_at_relists());
+  o.handed_history = world.sum(sim.history_handed_over());
   if (world.is_root())
     std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld re-listings of the "
-                "movers (%lld new ghost copies), %lld feed events joined the lists, %lld pair "
-                "contacts\n",
+                "movers (%lld new ghost copies, %lld handovers with %lld history records), %lld "
+                "feed events joined the lists, %lld pair contacts\n",
                 skin * 1e3, kernel, o.state.size(), static_cast<long long>(o.rebuilds),
                 static_cast<long long>(o.relists), static_cast<long long>(o.copies),
+                static_cast<long long>(o.handovers), static_cast<long long>(o.handed_history),
                 static_cast<long long>(o.list_insertions), static_cast<long long>(o.pair_contacts));
   return o;
 }
@@ -133,8 +138,10 @@ TEST(RebuildIndependence, RelistingTheMoversGivesIdenticalBits) {
   EXPECT_EQ(segdem::test::first_difference(full.state, relisted.state), "");
   EXPECT_EQ(full.pair_contacts, relisted.pair_contacts);
   EXPECT_GT(relisted.pair_contacts, 1000) << "the bed should have settled into contact";
-  if (Comm(MPI_COMM_WORLD).size() > 1)
+  if (Comm(MPI_COMM_WORLD).size() > 1) {
     EXPECT_GT(relisted.copies, 0) << "a mover should have come next to another rank";
+    EXPECT_GT(relisted.handed_history, 0) << "a mover in contact should have changed owner";
+  }
 }
 
 // Small particles shot along x at a still lattice of large ones across the boundary between
@@ -176,7 +183,8 @@ Outcome shoot_across(const Comm& world, bool relisting) {
   sim.set_cell_owners(owner);
   select_pair_kernel(sim, "scalar", false);
   sim.set_relisting(relisting);
-  sim.run_steps(1500); // the shots reach the lattice after about 800 steps
+  sim.set_check_copies(true); // after every re-listing
+  sim.run_steps(1500);        // the shots reach the lattice after about 800 steps
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
   o.rebuilds = sim.rebuilds();
@@ -202,6 +210,98 @@ TEST(RebuildIndependence, MoversComingNextToAnotherRankAreSentThere) {
   for (const StateRecord& r : relisted.state)
     if (r.species == 1) lattice_speed = std::max(lattice_speed, std::hypot(r.v[0], r.v[1], r.v[2]));
   EXPECT_GT(lattice_speed, 0.05) << "the shots should have hit the lattice";
+}
+
+// Rows of four small spheres, squeezed across a channel between two side walls so that they
+// press on each other, slide along x on the floor across the boundary between two ranks' x
+// slabs: at a re-listing each sphere is handed to the rank whose cell it came into, with the
+// history of its contacts with the floor, the side walls and its neighbours. Walls without
+// friction keep the rows together (the floor holds them in z, the squeeze in y, nothing pulls
+// them apart in x); neighbours spin against each other about x, so their contacts hold
+// tangential history (the walls' history, zero here, is checked by the pour above, where
+// handed particles also leave walls with friction). A record
+// lost or misfiled, a copy left stale or the halo plan out of step would end in other bits than
+// with every list update a full rebuild. Still spheres on the floor away from the channel keep
+// the movers few among each rank's particles (many movers make a full rebuild). With 3 ranks
+// (oversubscribed, correctness only) the rows come into a one-cell slab whose neighbourhood
+// holds another rank: a full rebuild there.
+Outcome slide_across(const Comm& world, bool relisting) {
+  Scene s = scenes::paper_scene(2e-5, 1.0);
+  s.name = "slide-across";
+  s.gravity = Vec3(0, 0, -9.81);
+  s.domain_lo = Vec3(0, 0, 0);
+  s.domain_hi = Vec3(0.1, 0.12, 0.03);
+  s.neighbor.cell_size = 0.01;
+  s.contact.mu_pw = 0;
+  const double r = 0.001, squeeze = 1e-7; // species 0; overlap of each contact across the row
+  const double y0 = 0.004, width = 8 * r - 5 * squeeze;
+  const auto plane = [](const char* name, const Vec3& point, const Vec3& normal, double extent) {
+    PlaneWall pl;
+    pl.point = point;
+    pl.normal = normal;
+    pl.outer_radius = extent;
+    WallSpec w;
+    w.name = name;
+    w.shape = pl;
+    return w;
+  };
+  s.walls = {plane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), 1e9),
+             plane("side-1", Vec3(0.05, y0, 0), Vec3(0, 1, 0), 0.03),
+             plane("side-2", Vec3(0.05, y0 + width, 0), Vec3(0, -1, 0), 0.03)};
+  for (int ix = 0; ix < 43; ++ix)
+    for (int iy = 0; iy < 27; ++iy)
+      s.particles.push_back(scenes::particle(0, Vec3(0.0015 + 0.0023 * ix, 0.06 + 0.0022 * iy, r)));
+  constexpr int kRows = 3;
+  for (int k = 0; k < kRows; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const double y = y0 + r - squeeze + j * (2 * r - squeeze);
+      s.particles.push_back(scenes::particle(0, Vec3(0.040 + 0.003 * k, y, r), Vec3(0.6, 0, 0),
+                                             Vec3(j % 2 == 0 ? 50.0 : -50.0, 0, 0)));
+    }
+  Simulation sim(s, world);
+  const CellGrid& g = sim.decomposition().grid();
+  std::vector<int> owner(static_cast<std::size_t>(g.n_cells()));
+  for (CellIndex c = 0; c < g.n_cells(); ++c) { // rank 0 below x = 0.05, the others above
+    const int ix = g.coords_of(c)[0];
+    owner[static_cast<std::size_t>(c)] =
+        ix < 5 || world.size() == 1 ? 0 : 1 + (ix - 5) % (world.size() - 1);
+  }
+  sim.set_cell_owners(owner);
+  select_pair_kernel(sim, "scalar", false);
+  sim.set_relisting(relisting);
+  sim.set_check_copies(true); // after every re-listing
+  sim.run_steps(1500);        // they cross x = 0.05 after about 400 steps
+  Outcome o;
+  o.state = segdem::test::gather_sorted(world, sim.particles());
+  o.rebuilds = sim.rebuilds();
+  o.relists = sim.relists();
+  o.pair_contacts = sim.stats().pair_contacts;
+  o.handovers = world.sum(sim.handovers_at_relists());
+  o.handed_history = world.sum(sim.history_handed_over());
+  if (world.is_root())
+    std::printf("rows across, re-listing %s: %lld rebuilds, %lld re-listings of the movers "
+                "(%lld handovers with %lld history records), %lld pair contacts\n",
+                relisting ? "on" : "off", static_cast<long long>(o.rebuilds),
+                static_cast<long long>(o.relists), static_cast<long long>(o.handovers),
+                static_cast<long long>(o.handed_history), static_cast<long long>(o.pair_contacts));
+  return o;
+}
+
+TEST(RebuildIndependence, ParticlesHandedToAnotherRankKeepTheirHistory) {
+  const Comm world(MPI_COMM_WORLD);
+  const Outcome full = slide_across(world, false), handed = slide_across(world, true);
+  EXPECT_EQ(segdem::test::first_difference(full.state, handed.state), "");
+  EXPECT_EQ(handed.pair_contacts, 3 * 3) << "the rows should still press on each other";
+  double x_min = 1;
+  for (const StateRecord& rec : handed.state)
+    if (rec.v[0] > 0.1) x_min = std::min(x_min, rec.x[0]);
+  EXPECT_GT(x_min, 0.052) << "every row should have crossed x = 0.05, still sliding";
+  if (world.size() == 2) {
+    EXPECT_GE(handed.handovers, 3 * 4) << "each sphere should be handed over at a re-listing";
+    // Each sphere: the floor, its one or two neighbours, the side wall of an outer one.
+    EXPECT_GE(handed.handed_history, 3 * (4 + 6 + 2)) << "with the history of its contacts";
+    EXPECT_LT(handed.rebuilds, full.rebuilds);
+  }
 }
 
 TEST(RebuildIndependence, ScalarAndSimdPassesGiveIdenticalBits) {

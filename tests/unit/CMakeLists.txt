@@ -15,4 +15,5 @@ segdem_sim_test(test_initial_forces test_initial_forces.cpp)
 # Partitioning library (no MPI).
 segdem_unit_test(test_partition test_partition.cpp)
 segdem_unit_test(test_pair_list test_pair_list.cpp)
+segdem_unit_test(test_handover test_handover.cpp)
 segdem_unit_test(test_allocator test_allocator.cpp)

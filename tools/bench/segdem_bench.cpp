@@ -29,6 +29,7 @@ constexpr std::int64_t kMaxSteps = 1'000'000'000'000; // far beyond any benchmar
 struct Figures {
   std::string label;
   std::int64_t particles = 0, steps = 0, rebuilds = 0, relists = 0; // full, movers only
+  std::int64_t handovers = 0; // particles that changed owner at re-listings (all ranks)
   int ranks = 1;
   double wall_s = 0, wall_ns = 0, core_ns = 0, bytes_per_particle = 0;
   double rebuilds_per_1000 = 0;         // both kinds
@@ -47,8 +48,8 @@ double seconds(const double* phase, std::initializer_list<Phase> ps) {
 }
 
 Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& before,
-                std::int64_t rebuilds_before, std::int64_t relists_before, double wall,
-                std::int64_t steps, const char* label) {
+                std::int64_t rebuilds_before, std::int64_t relists_before,
+                std::int64_t handovers_before, double wall, std::int64_t steps, const char* label) {
   Figures f;
   f.label = label;
   const GlobalStats g = sim.stats();
@@ -80,6 +81,7 @@ Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& befo
   }
   f.rebuilds = sim.rebuilds() - rebuilds_before;
   f.relists = sim.relists() - relists_before;
+  f.handovers = comm.sum(sim.handovers_at_relists()) - handovers_before;
   const std::int64_t updates = f.rebuilds + f.relists;
   f.rebuilds_per_1000 = steps > 0 ? 1000.0 * static_cast<double>(updates) / steps : 0.0;
   const double rebuild_s = seconds(phase, {Phase::Migrate, Phase::GhostBuild, Phase::Lists});
@@ -108,9 +110,10 @@ void print(const Figures& f) {
   std::printf("halo ghosts per rank max/mean  %10lld / %.1f\n",
               static_cast<long long>(f.ghosts_max), f.ghosts_mean);
   std::printf("neighbour rebuilds             %10lld   (%.2f per 1000 steps: %lld full, %lld "
-              "re-listings of the movers)\n",
+              "re-listings of the movers, which handed %lld particles to another rank)\n",
               static_cast<long long>(f.rebuilds + f.relists), f.rebuilds_per_1000,
-              static_cast<long long>(f.rebuilds), static_cast<long long>(f.relists));
+              static_cast<long long>(f.rebuilds), static_cast<long long>(f.relists),
+              static_cast<long long>(f.handovers));
   std::printf("rebuild cost                   %10.2f   force passes per rebuild "
               "((migrate+ghost build+lists) / (pair+wall+gather))\n",
               f.rebuild_cost_force_passes);
@@ -127,7 +130,7 @@ std::string json(const Figures& f) {
     << ", \"ns_per_particle_step_wall\": " << json_number(f.wall_ns)
     << ", \"ns_per_particle_step_core\": " << json_number(f.core_ns)
     << ", \"rebuilds\": " << f.rebuilds + f.relists << ", \"full_rebuilds\": " << f.rebuilds
-    << ", \"relists\": " << f.relists
+    << ", \"relists\": " << f.relists << ", \"handovers\": " << f.handovers
     << ", \"rebuilds_per_1000_steps\": " << json_number(f.rebuilds_per_1000)
     << ", \"rebuild_cost_force_passes\": " << json_number(f.rebuild_cost_force_passes)
     << ", \"bytes_per_particle\": " << json_number(f.bytes_per_particle)
@@ -192,15 +195,16 @@ int main(int argc, char** argv) {
       std::vector<Figures> windows;
       if (settle > 0)
         windows.push_back(
-            measure(sim, comm, PhaseTimers{}, 0, 0, settle_wall, settle, "settle/fill phase"));
+            measure(sim, comm, PhaseTimers{}, 0, 0, 0, settle_wall, settle, "settle/fill phase"));
       const PhaseTimers before = sim.timers();
       const std::int64_t rebuilds_before = sim.rebuilds(), relists_before = sim.relists();
+      const std::int64_t handovers_before = comm.sum(sim.handovers_at_relists());
       const auto t1 = std::chrono::steady_clock::now();
       sim.run_steps(steps);
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      windows.push_back(
-          measure(sim, comm, before, rebuilds_before, relists_before, wall, steps, "timed phase"));
+      windows.push_back(measure(sim, comm, before, rebuilds_before, relists_before,
+                                handovers_before, wall, steps, "timed phase"));
       if (comm.is_root()) {
         for (const Figures& f : windows) print(f);
         if (!json_path.empty()) {

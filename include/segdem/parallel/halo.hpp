@@ -4,6 +4,8 @@
 #pragma once
 
 #include "segdem/contact/ghost_fields.hpp"
+#include "segdem/contact_lists.hpp"
+#include "segdem/handover.hpp"
 #include "segdem/parallel/comm.hpp"
 #include "segdem/parallel/decomposition.hpp"
 #include "segdem/particles.hpp"
@@ -38,11 +40,40 @@ public:
   // particle flagged in `relisted` (by owned slot) that it takes a new reference position, and
   // sends each (rank, owned slot) of `copies`, a particle that came next to a rank without its
   // copy, its full ghost record; the copies other ranks send here are appended as ghosts at
-  // the end of p and join the refresh plan. Collective over the neighbouring ranks. Returns
-  // the ghost slots here that were flagged by their owners, then the new ghosts.
-  std::vector<std::int32_t>
-  relist_exchange(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& relisted,
-                  const std::vector<std::pair<int, std::int32_t>>& copies);
+  // the end of p and join the refresh plan. Each (rank, owned slot) of `drops`, a particle
+  // that left the neighbourhood of that rank, has its copy there dropped (it leaves the plan
+  // at both ends; the receiver removes the ghost at reassign()). A flagged particle in
+  // `handovers` goes to the rank
+  // that owns its new cell, which holds a copy of it: that copy gets the full state and
+  // the history records (`handover_records`, grouped by handover), and the other copies learn
+  // their new owner. Collective over the neighbouring ranks.
+  struct Handover {
+    std::int32_t slot; // owned here
+    int to;            // the new owner
+  };
+  struct RelistIn {
+    std::vector<std::int32_t> flagged;  // ghosts flagged by their owners, then the new ghosts
+    std::vector<std::int32_t> arrivals; // ghost slots handed to this rank, full state unpacked
+    std::vector<HistoryRecord> records; // the arrivals' contact history
+    std::vector<std::pair<std::int32_t, int>> new_owner; // ghosts handed on elsewhere: slot, rank
+    std::vector<std::int32_t> dropped; // ghost slots whose copy is no longer needed here
+  };
+  RelistIn relist_exchange(const Comm& comm, Particles& p,
+                           const std::vector<std::uint8_t>& relisted,
+                           const std::vector<std::pair<int, std::int32_t>>& copies,
+                           const std::vector<std::pair<int, std::int32_t>>& drops,
+                           const std::vector<Handover>& handovers,
+                           const ParticleRecords& handover_records);
+  // After a handover reordered the slots (handover.hpp, `p` already in the new order, the
+  // dropped copies gone): the plan follows. `now_ghost`: new slots of the ghosts with a new owner
+  // (those that left here and those handed on elsewhere); `now_owned`: new slots of the arrivals
+  // with the ranks they are sent to from now on. Both ends of each link add in id order.
+  void reassign(const SlotOrder& order, const Particles& p,
+                const std::vector<std::pair<std::int32_t, int>>& now_ghost,
+                const std::vector<std::pair<std::int32_t, std::vector<int>>>& now_owned);
+  // Collective over the neighbouring ranks: each link's two ends agree on its number of
+  // copies, or a std::logic_error names the link (a refresh would read past the message).
+  void check_plan(const Comm& comm) const;
 
   std::size_t ghosts_received() const;
   std::size_t copies_sent() const;
