@@ -688,15 +688,15 @@ void Simulation::run_steps(std::int64_t n) {
 GlobalStats Simulation::stats() const {
   GlobalStats g;
   g.particles = comm_.sum(static_cast<std::int64_t>(p_.n_owned));
-  g.kinetic_energy.assign(static_cast<std::size_t>(materials_.n_species()), 0.0);
+  // Per species, summed independently of the rank count (the snapshots record them).
+  std::vector<std::vector<double>> ke(static_cast<std::size_t>(materials_.n_species()));
   double vmax = 0;
   for (std::size_t i = 0; i < p_.n_owned; ++i) {
-    const double ke =
-        0.5 * p_.mass[i] * p_.v[i].squaredNorm() + 0.5 * p_.inertia[i] * p_.omega[i].squaredNorm();
-    g.kinetic_energy[static_cast<std::size_t>(p_.species[i])] += ke;
+    ke[static_cast<std::size_t>(p_.species[i])].push_back(
+        0.5 * p_.mass[i] * p_.v[i].squaredNorm() + 0.5 * p_.inertia[i] * p_.omega[i].squaredNorm());
     vmax = std::max(vmax, p_.v[i].norm());
   }
-  for (double& ke : g.kinetic_energy) ke = comm_.sum(ke);
+  g.kinetic_energy = comm_.reproducible_sums(ke);
   g.pair_contacts = comm_.sum(pair_contacts_);
   g.wall_contacts = comm_.sum(wall_contacts_);
   g.max_overlap_ratio = comm_.max(max_overlap_ratio_);

@@ -1,6 +1,7 @@
 #include "segdem/parallel/comm.hpp"
 
 #include <climits>
+#include <cmath>
 #include <stdexcept>
 
 namespace segdem {
@@ -32,6 +33,47 @@ std::int64_t Comm::sum(std::int64_t x) const {
   std::int64_t r = x;
   MPI_Allreduce(&x, &r, 1, MPI_INT64_T, MPI_SUM, comm_);
   return r;
+}
+
+std::vector<double> Comm::reproducible_sums(const std::vector<std::vector<double>>& terms) const {
+  const std::size_t n = terms.size();
+  std::vector<double> largest(n, 0.0), plain(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k)
+    for (double t : terms[k]) {
+      largest[k] = std::max(largest[k], std::fabs(t)); // (NaN is dropped here, kept in plain)
+      plain[k] += t;
+    }
+  std::vector<double> all_largest(n), all_plain(n);
+  MPI_Allreduce(largest.data(), all_largest.data(), static_cast<int>(n), MPI_DOUBLE, MPI_MAX,
+                comm_);
+  MPI_Allreduce(plain.data(), all_plain.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM, comm_);
+  // Each term as an integer multiple of the quantum 2^(e - 59), |integer| <= 2^60, split in a
+  // high and a low part of 30 bits so that 2^33 terms sum without overflow.
+  std::vector<std::int64_t> parts(2 * n, 0), all_parts(2 * n);
+  std::vector<int> e(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (all_largest[k] == 0 || !std::isfinite(all_largest[k])) continue;
+    e[k] = std::ilogb(all_largest[k]);
+    for (double t : terms[k]) {
+      if (!std::isfinite(t)) continue;
+      const std::int64_t q = std::llround(std::ldexp(t, 59 - e[k]));
+      const std::int64_t hi = q >> 30; // floor, so that lo is in [0, 2^30)
+      parts[2 * k] += hi;
+      parts[2 * k + 1] += q - hi * (std::int64_t{1} << 30);
+    }
+  }
+  MPI_Allreduce(parts.data(), all_parts.data(), static_cast<int>(2 * n), MPI_INT64_T, MPI_SUM,
+                comm_);
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(all_plain[k]) || !std::isfinite(all_largest[k])) {
+      out[k] = all_plain[k];
+      continue;
+    }
+    out[k] = std::ldexp(static_cast<double>(all_parts[2 * k]), 30 + e[k] - 59) +
+             std::ldexp(static_cast<double>(all_parts[2 * k + 1]), e[k] - 59);
+  }
+  return out;
 }
 
 std::int64_t Comm::max(std::int64_t x) const {

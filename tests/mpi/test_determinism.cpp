@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <gtest/gtest.h>
 #include <map>
@@ -100,6 +101,13 @@ struct LockstepResult {
   std::int64_t rebalances = 0;        // repartitions applied by the run under test
 };
 
+// Every digit of a double.
+std::string exact(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
 // Called on every rank between chunks of the run under test (not on the reference).
 using BetweenChunks = std::function<void(Simulation& par, std::int64_t steps_done)>;
 
@@ -149,7 +157,8 @@ LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t
     const std::vector<StateRecord> got = segdem::test::gather_sorted(world, par.particles());
     const std::int64_t ghosts = world.sum(static_cast<std::int64_t>(par.particles().n_ghost()));
     res.max_ghosts = std::max(res.max_ghosts, ghosts);
-    res.max_pair_contacts = std::max(res.max_pair_contacts, par.stats().pair_contacts);
+    const GlobalStats par_stats = par.stats();
+    res.max_pair_contacts = std::max(res.max_pair_contacts, par_stats.pair_contacts);
     for (const StateRecord& r : got) {
       auto it = last_rank.find(r.id);
       if (it != last_rank.end() && it->second != r.rank) ++res.rank_changes;
@@ -168,6 +177,13 @@ LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t
         const Comm solo_comm(solo.get());
         problem = segdem::test::first_difference(
             segdem::test::gather_sorted(solo_comm, ref->particles()), got);
+        // The snapshots' observables too: the kinetic energy per species, bit for bit.
+        const std::vector<double> ke = ref->stats().kinetic_energy;
+        for (std::size_t k = 0; k < ke.size() && problem.empty(); ++k)
+          if (std::memcmp(&ke[k], &par_stats.kinetic_energy[k], sizeof(double)) != 0)
+            problem = "kinetic energy of species " + std::to_string(k) + ": " +
+                      exact(par_stats.kinetic_energy[k]) + " J, 1 rank " + exact(ke[k]) +
+                      " J (a sum that depends on the rank count)";
       }
     }
     problem = broadcast_string(world, problem, 0);

@@ -23,6 +23,12 @@ public:
   double min(double x) const;
   double sum(double x) const; // order of a sum over ranks is fixed by MPI; used only for reports
   std::int64_t sum(std::int64_t x) const;
+  // Sums over ranks that do not depend on how the terms are split among the ranks or in what
+  // order they are added (the snapshot observables, design.md 2.3): terms[k] holds this rank's
+  // terms of sum k; each term is rounded to a multiple of 2^-59 of the largest |term| of its sum
+  // on any rank, and the integers are summed exactly. A sum with a non-finite term is NaN or
+  // infinite, as a plain sum would be.
+  std::vector<double> reproducible_sums(const std::vector<std::vector<double>>& terms) const;
   std::int64_t max(std::int64_t x) const;
   std::int64_t min(std::int64_t x) const;
   bool any(bool x) const;
