@@ -368,6 +368,7 @@ void ContactStore::end_relist(const Particles& p, const PairList& pairs, std::si
         std::lower_bound(wall_set_aside_.begin(), wall_set_aside_.end(), key, record_less);
     if (it == wall_set_aside_.end() || record_less(key, *it)) continue;
     wall_slot[k] = static_cast<std::int32_t>(wall_hist_.size() / uw);
+    reserve_gently(wall_hist_, wall_hist_.size() + uw);
     wall_hist_.insert(wall_hist_.end(), it->value, it->value + uw);
     wall_holders_.push_back(static_cast<std::int32_t>(k));
   }

@@ -6,6 +6,7 @@
 namespace segdem {
 
 bool SlotOrder::identity() const {
+  if (old_of_new.size() != old_size || n_owned != old_n_owned) return false;
   for (std::size_t k = 0; k < old_of_new.size(); ++k)
     if (old_of_new[k] != k) return false;
   return true;
@@ -25,6 +26,8 @@ SlotOrder handover_order(const Particles& p, const std::vector<std::int32_t>& le
     return slots;
   };
   SlotOrder o;
+  o.old_size = p.size();
+  o.old_n_owned = p.n_owned;
   o.old_of_new.reserve(p.size());
   for (std::size_t s = 0; s < p.n_owned; ++s)
     if (!moves[s]) o.old_of_new.push_back(s);

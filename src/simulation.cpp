@@ -267,9 +267,9 @@ void Simulation::kick() {
 
 // One collective every step, whatever this rank knows: a pending rebuild asks for a full one,
 // so no rank can skip the reduction the others enter. A particle beyond its allowance (a mover)
-// asks for a re-listing of the movers when it can follow there (follows_at_relist: same owner,
-// copies on the same ranks or new ones), else for a full rebuild. Which of the two happens
-// never changes a result, only the cost.
+// asks for a re-listing of the movers when it can follow there (follows_at_relist: within its
+// rank, with copies sent and dropped, or handed to the owner of its new cell), else for a full
+// rebuild. Which of the two happens never changes a result, only the cost.
 Simulation::ListUpdate Simulation::list_update_due() const {
   std::int64_t local =
       static_cast<std::int64_t>(rebuild_pending_ ? ListUpdate::Full : ListUpdate::None);
@@ -290,7 +290,8 @@ Simulation::ListUpdate Simulation::list_update_due() const {
                        static_cast<std::int64_t>(follows ? ListUpdate::Movers : ListUpdate::Full));
     }
     // Many movers, or a long unsorted tail of re-listed pairs: a full rebuild is as cheap.
-    if (movers > p_.n_owned / 16 || pairs_.size() - pairs_.by_lower_slot > pairs_.size() / 4)
+    // (A few dozen movers re-list cheaply however few particles a rank holds.)
+    if (movers > p_.n_owned / 16 + 32 || pairs_.size() - pairs_.by_lower_slot > pairs_.size() / 4)
       local = std::max(local,
                        static_cast<std::int64_t>(movers > 0 ? ListUpdate::Full : ListUpdate::None));
   }
@@ -299,7 +300,7 @@ Simulation::ListUpdate Simulation::list_update_due() const {
 
 // The ranks that own cell c or a cell next to it: where a particle of c is, owned or copied.
 std::vector<int> Simulation::holders(const std::array<int, 3>& c) const {
-  std::vector<int> r;
+  std::vector<int> r{dec_.owner(dec_.grid().index(c))};
   dec_.grid().for_each_neighbor(c, [&](CellIndex n) {
     const int o = dec_.owner(n);
     if (std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
@@ -442,10 +443,11 @@ void Simulation::relist_movers() {
   const ParticleRecords records = store_.records_of(p_, pairs_, gather_, walls_, leaving);
   Halo::RelistIn got =
       halo_.relist_exchange(comm_, p_, is_mover, copies, drops, handovers, records);
+  owners_learned_ += static_cast<std::int64_t>(got.new_owner.size());
   copies_sent_ += static_cast<std::int64_t>(copies.size());
   copies_dropped_ += static_cast<std::int64_t>(drops.size());
   handovers_ += static_cast<std::int64_t>(handovers.size());
-  handed_records_ += static_cast<std::int64_t>(records.records.size());
+  for (const HistoryRecord& r : records.records) ++(r.partner < 0 ? handed_wall_ : handed_pair_);
   is_mover.resize(p_.size(), 0);
   for (std::int32_t g : got.flagged) is_mover[static_cast<std::size_t>(g)] = 1;
   allow_.resize(p_.size());
@@ -459,7 +461,7 @@ void Simulation::relist_movers() {
   drop_pairs(new_of_old, pairs_);
   remap_gather_list(new_of_old, gather_);
   store_.take_set_aside(got.records);
-  std::vector<std::int32_t> wall_of_reordered; // identity unless a handover reorders the slots
+  std::optional<std::vector<std::int32_t>> wall_of_reordered; // set when the slots moved
   const bool reorder =
       !leaving.empty() || !got.arrivals.empty() || !got.new_owner.empty() || !got.dropped.empty();
   if (reorder) wall_of_reordered = hand_over(leaving, handovers, got, is_mover);
@@ -471,11 +473,11 @@ void Simulation::relist_movers() {
   extend_gather_list(p_, pairs_, first_new, gather_);
   std::vector<std::int32_t> wall_old_of_new;
   relist_walls(p_, scene_.walls, allow_, is_mover, walls_, wall_old_of_new);
-  if (reorder)
+  if (wall_of_reordered)
     for (std::int32_t& k : wall_old_of_new)
-      if (k >= 0) k = wall_of_reordered[static_cast<std::size_t>(k)];
+      if (k >= 0) k = (*wall_of_reordered)[static_cast<std::size_t>(k)];
   store_.end_relist(p_, pairs_, first_new, walls_, wall_old_of_new);
-  halo_.check_plan(comm_);
+  halo_.check_plan(comm_, p_, check_copies_);
   ++relists_;
   if (check_copies_) check_copies();
 }
@@ -521,11 +523,17 @@ void Simulation::check_copies() const {
   const std::size_t n = std::min(all_expected.size(), all_held.size());
   for (std::size_t k = 0; k < n && msg.empty(); ++k) {
     const Copy &e = all_expected[k], &h = all_held[k];
-    if (e.id != h.id || e.holder != h.holder)
-      msg = "particle " + std::to_string(less(e, h) ? e.id : h.id) + ": copies where a rebuild " +
-            "would not put them, or missing";
-    else if (std::memcmp(e.x_rebuild, h.x_rebuild, sizeof e.x_rebuild) != 0 ||
-             std::memcmp(&e.allow, &h.allow, sizeof e.allow) != 0)
+    if (e.id != h.id || e.holder != h.holder) {
+      const ParticleId id = less(e, h) ? e.id : h.id;
+      std::string want, have;
+      for (const Copy& c : all_expected)
+        if (c.id == id) want += " " + std::to_string(c.holder);
+      for (const Copy& c : all_held)
+        if (c.id == id) have += " " + std::to_string(c.holder);
+      msg = "particle " + std::to_string(id) + " has copies on ranks {" + have +
+            " }, where a rebuild would put them on {" + want + " }";
+    } else if (std::memcmp(e.x_rebuild, h.x_rebuild, sizeof e.x_rebuild) != 0 ||
+               std::memcmp(&e.allow, &h.allow, sizeof e.allow) != 0)
       msg = "particle " + std::to_string(e.id) + ": its copy on rank " + std::to_string(h.holder) +
             " has another reference position or allowance";
   }
@@ -540,33 +548,37 @@ void Simulation::check_copies() const {
 
 // The slots change sides (handover.hpp): the particles that left here become ghosts, those
 // handed here become owned, the copies no longer needed go, the lists and the halo plan follow.
-// Returns the old index of each wall candidate of the reordered wall list.
-std::vector<std::int32_t> Simulation::hand_over(const std::vector<std::int32_t>& leaving,
-                                                const std::vector<Halo::Handover>& handovers,
-                                                const Halo::RelistIn& got,
-                                                std::vector<std::uint8_t>& is_mover) {
+// Returns the old index of each wall candidate of the reordered wall list, if the slots moved.
+std::optional<std::vector<std::int32_t>>
+Simulation::hand_over(const std::vector<std::int32_t>& leaving,
+                      const std::vector<Halo::Handover>& handovers, const Halo::RelistIn& got,
+                      std::vector<std::uint8_t>& is_mover) {
   const SlotOrder order = handover_order(p_, leaving, got.arrivals, got.dropped);
-  // A particle that left keeps only the fields a copy has (its force pass is elsewhere now).
-  for (std::int32_t s : leaving) {
-    const auto i = static_cast<std::size_t>(s);
-    p_.f[i] = Vec3::Zero();
-    p_.torque[i] = Vec3::Zero();
+  std::optional<std::vector<std::int32_t>> wall_of_reordered;
+  if (!order.identity()) { // (a rank that only learned of new owners elsewhere moves nothing)
+    // A particle that left is a copy now: no force pass here writes its force and torque.
+    for (std::int32_t s : leaving) {
+      const auto i = static_cast<std::size_t>(s);
+      p_.f[i] = Vec3::Zero();
+      p_.torque[i] = Vec3::Zero();
+    }
+    reorder_particles(order, p_);
+    reorder_by_slot(order, allow_);
+    reorder_by_slot(order, is_mover);
+    renumber_pairs(order, pairs_);
+    reorder_gather_rows(order, gather_);
+    wall_of_reordered = reorder_wall_rows(order, walls_);
   }
-  reorder_particles(order, p_);
-  reorder_by_slot(order, allow_);
-  reorder_by_slot(order, is_mover);
-  renumber_pairs(order, pairs_);
-  reorder_gather_rows(order, gather_);
-  std::vector<std::int32_t> wall_of_reordered = reorder_wall_rows(order, walls_);
   std::vector<std::pair<std::int32_t, int>> now_ghost;
   for (const Halo::Handover& h : handovers)
     now_ghost.emplace_back(order.new_of_old[static_cast<std::size_t>(h.slot)], h.to);
   for (const auto& [slot, owner] : got.new_owner)
     now_ghost.emplace_back(order.new_of_old[static_cast<std::size_t>(slot)], owner);
   std::vector<std::pair<std::int32_t, std::vector<int>>> now_owned;
-  for (std::int32_t g : got.arrivals) {
+  for (std::int32_t g : got.arrivals) { // sent to the ranks around its (new) reference cell
     const std::int32_t k = order.new_of_old[static_cast<std::size_t>(g)];
-    now_owned.emplace_back(k, ranks_around(dec_.grid().coords(p_.x[static_cast<std::size_t>(k)])));
+    now_owned.emplace_back(
+        k, ranks_around(dec_.grid().coords(p_.x_rebuild[static_cast<std::size_t>(k)])));
   }
   halo_.reassign(order, p_, now_ghost, now_owned);
   return wall_of_reordered;

@@ -19,6 +19,8 @@ struct SlotOrder {
   std::vector<std::size_t> old_of_new;  // new slot k holds old slot old_of_new[k]
   std::vector<std::int32_t> new_of_old; // and old slot s is now new_of_old[s] (-1: removed)
   std::size_t n_owned = 0;              // after the reorder
+  std::size_t old_size = 0, old_n_owned = 0;
+  // Nothing moves (a rank that only learned of new owners elsewhere).
   bool identity() const;
 };
 

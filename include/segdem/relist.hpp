@@ -1,8 +1,10 @@
 // Re-listing the movers: when a few particles have moved their allowance (the falling stream
-// over a still bed) and none of them has to change owner or ghost copies, only their candidates
-// are replaced; the rest of the lists, the particle order, ownership and the halo stay as they
-// are. The lists stay a superset of the touching contacts, so results are bitwise those of a
-// full rebuild (each force sums its touching contacts in partner-id order). No MPI.
+// over a still bed), only their candidates are replaced; the rest of the lists and the
+// particle order stay as they are. A mover that came next to another rank sends it a copy,
+// one that left a rank's neighbourhood drops its copy there, and one that came into another
+// rank's cell is handed to that rank (handover.hpp; Simulation::relist_movers). The lists stay
+// a superset of the touching contacts, so results are bitwise those of a full rebuild (each
+// force sums its touching contacts in partner-id order). No MPI here.
 #pragma once
 
 #include "segdem/contact_lists.hpp"

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -87,8 +88,11 @@ public:
   std::int64_t copies_dropped_at_relists() const { return copies_dropped_; }
   // Particles this rank handed to another owner at re-listings (instead of a full rebuild).
   std::int64_t handovers_at_relists() const { return handovers_; }
-  // The contact history records that went with them.
-  std::int64_t history_handed_over() const { return handed_records_; }
+  // The contact history records that went with them, with partners and with walls.
+  std::int64_t pair_history_handed_over() const { return handed_pair_; }
+  std::int64_t wall_history_handed_over() const { return handed_wall_; }
+  // Copies here whose particle was handed from one other rank to another.
+  std::int64_t new_owners_learned() const { return owners_learned_; }
   void set_relisting(bool on) { relisting_ = on; }
   // After every re-listing, checks from scratch that each particle's copies are where a full
   // rebuild would put them, with the owner's reference (tests; collective; std::logic_error).
@@ -126,10 +130,10 @@ private:
   void check_copies() const;
   std::vector<int> ranks_around(const std::array<int, 3>& cell) const;
   std::vector<int> holders(const std::array<int, 3>& cell) const;
-  std::vector<std::int32_t> hand_over(const std::vector<std::int32_t>& leaving,
-                                      const std::vector<Halo::Handover>& handovers,
-                                      const Halo::RelistIn& got,
-                                      std::vector<std::uint8_t>& is_mover);
+  std::optional<std::vector<std::int32_t>> hand_over(const std::vector<std::int32_t>& leaving,
+                                                     const std::vector<Halo::Handover>& handovers,
+                                                     const Halo::RelistIn& got,
+                                                     std::vector<std::uint8_t>& is_mover);
   bool follows_at_relist(std::size_t i) const;
   static bool next_cells(const std::array<int, 3>& a, const std::array<int, 3>& b);
   void balance(); // every balance.check_every steps: measure, maybe repartition and rebuild
@@ -166,7 +170,8 @@ private:
   std::int64_t copies_sent_ = 0;
   std::int64_t copies_dropped_ = 0; // copies left behind by movers, dropped at re-listings
   std::int64_t handovers_ = 0;      // particles this rank handed to another at re-listings
-  std::int64_t handed_records_ = 0; // and their history records
+  std::int64_t handed_pair_ = 0, handed_wall_ = 0; // and their history records
+  std::int64_t owners_learned_ = 0;
   bool relisting_ = true;
   bool check_copies_ = false;
   // How far each particle here (owned and ghosts) may move from x_rebuild before its

@@ -161,7 +161,11 @@ Halo::RelistIn Halo::relist_exchange(const Comm& comm, Particles& p,
   if (ranks_.empty()) return got;
   const std::size_t nr = ranks_.size();
   std::vector<int> new_owner(p.n_owned, kRelisted);
-  for (const Handover& h : handovers) new_owner[static_cast<std::size_t>(h.slot)] = h.to;
+  std::vector<std::int32_t> hand_index(p.n_owned, -1);
+  for (std::size_t h = 0; h < handovers.size(); ++h) {
+    new_owner[static_cast<std::size_t>(handovers[h].slot)] = handovers[h].to;
+    hand_index[static_cast<std::size_t>(handovers[h].slot)] = static_cast<std::int32_t>(h);
+  }
   // Per neighbour: (position in its send list, what becomes of the copy) of the relisted
   // particles, the new copies, and the handovers to it (position, index into `handovers`).
   // The copy takes a new reference (kRelisted), is dropped (kDropped: the particle left its
@@ -174,19 +178,20 @@ Halo::RelistIn Halo::relist_exchange(const Comm& comm, Particles& p,
       const std::int32_t i = send_[r][q];
       if (!relisted[static_cast<std::size_t>(i)]) continue;
       const bool drop = std::binary_search(dropped[r].begin(), dropped[r].end(), i);
+      const int owner = new_owner[static_cast<std::size_t>(i)];
       resets[r].push_back(static_cast<std::int32_t>(q));
-      resets[r].push_back(drop ? kDropped : new_owner[static_cast<std::size_t>(i)]);
+      resets[r].push_back(drop ? kDropped : owner);
+      if (owner == ranks_[r]) { // the copy there becomes the particle
+        hands[r].push_back(static_cast<std::int32_t>(q));
+        hands[r].push_back(hand_index[static_cast<std::size_t>(i)]);
+      }
     }
+  std::size_t n_hands = 0;
+  for (const auto& h : hands) n_hands += h.size() / 2;
+  if (n_hands != handovers.size()) // a new owner without a copy: the caller broke the rule
+    throw std::logic_error("Halo: " + std::to_string(handovers.size() - n_hands) +
+                           " handovers to a rank that holds no copy of the particle");
   for (const auto& [rank, slot] : copies) fresh[neighbor_index(rank)].push_back(slot);
-  for (std::size_t h = 0; h < handovers.size(); ++h) {
-    const std::size_t r = neighbor_index(handovers[h].to);
-    const auto it = std::find(send_[r].begin(), send_[r].end(), handovers[h].slot);
-    if (it == send_[r].end()) // the new owner holds no copy: the caller broke the rule
-      throw std::logic_error("Halo: handover of a particle rank " +
-                             std::to_string(handovers[h].to) + " holds no copy of");
-    hands[r].push_back(static_cast<std::int32_t>(it - send_[r].begin()));
-    hands[r].push_back(static_cast<std::int32_t>(h));
-  }
   std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(4));
   std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(4));
   for (std::size_t r = 0; r < nr; ++r) {
@@ -320,7 +325,7 @@ void Halo::reassign(const SlotOrder& order, const Particles& p,
   }
 }
 
-void Halo::check_plan(const Comm& comm) const {
+void Halo::check_plan(const Comm& comm, const Particles& p, bool ids) const {
   if (ranks_.empty()) return;
   std::vector<std::vector<std::int64_t>> n_out(ranks_.size(), std::vector<std::int64_t>(1));
   std::vector<std::vector<std::int64_t>> n_in(ranks_.size(), std::vector<std::int64_t>(1));
@@ -333,6 +338,21 @@ void Halo::check_plan(const Comm& comm) const {
                              std::to_string(n_in[r][0]) + " copies to rank " +
                              std::to_string(rank_) + ", which expects " +
                              std::to_string(recv_slots_[r].size()));
+  if (!ids) return;
+  std::vector<std::vector<ParticleId>> id_out(ranks_.size()), id_in(ranks_.size());
+  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+    for (std::int32_t i : send_[r]) id_out[r].push_back(p.id[static_cast<std::size_t>(i)]);
+    id_in[r].resize(recv_slots_[r].size());
+  }
+  exchange(comm, ranks_, id_out, id_in, kTagCount);
+  for (std::size_t r = 0; r < ranks_.size(); ++r)
+    for (std::size_t k = 0; k < id_in[r].size(); ++k)
+      if (id_in[r][k] != p.id[static_cast<std::size_t>(recv_slots_[r][k])])
+        throw std::logic_error("Halo: copy " + std::to_string(k) + " from rank " +
+                               std::to_string(ranks_[r]) + " is particle " +
+                               std::to_string(id_in[r][k]) + ", but rank " + std::to_string(rank_) +
+                               " files it under particle " +
+                               std::to_string(p.id[static_cast<std::size_t>(recv_slots_[r][k])]));
 }
 
 void Halo::shift_ghosts(std::int32_t k) {

@@ -75,8 +75,15 @@ Scene pour_scene(double skin) {
 struct Outcome {
   std::vector<StateRecord> state;
   std::int64_t rebuilds = 0, relists = 0, list_insertions = 0, pair_contacts = 0, copies = 0;
-  std::int64_t handovers = 0, handed_history = 0;
+  std::int64_t handovers = 0, handed_pairs = 0, handed_walls = 0, owners_learned = 0;
 };
+
+void count_handovers(const Comm& world, const Simulation& sim, Outcome& o) {
+  o.handovers = world.sum(sim.handovers_at_relists());
+  o.handed_pairs = world.sum(sim.pair_history_handed_over());
+  o.handed_walls = world.sum(sim.wall_history_handed_over());
+  o.owners_learned = world.sum(sim.new_owners_learned());
+}
 
 Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting = true) {
   const Comm world(MPI_COMM_WORLD);
@@ -92,16 +99,16 @@ Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting 
   o.list_insertions = world.sum(sim.list_insertions());
   o.pair_contacts = sim.stats().pair_contacts;
   o.copies = world.sum(sim.copies_sent_at_relists());
-  o.handovers = world.sum(sim.handovers_at_relists());
-  o.handed_history = world.sum(sim.history_handed_over());
+  count_handovers(world, sim, o);
   if (world.is_root())
     std::printf("skin %.2f mm, %s pass: %zu particles, %lld rebuilds, %lld re-listings of the "
-                "movers (%lld new ghost copies, %lld handovers with %lld history records), %lld "
-                "feed events joined the lists, %lld pair contacts\n",
+                "movers (%lld new ghost copies, %lld handovers with %lld pair and %lld wall "
+                "history records), %lld feed events joined the lists, %lld pair contacts\n",
                 skin * 1e3, kernel, o.state.size(), static_cast<long long>(o.rebuilds),
                 static_cast<long long>(o.relists), static_cast<long long>(o.copies),
-                static_cast<long long>(o.handovers), static_cast<long long>(o.handed_history),
-                static_cast<long long>(o.list_insertions), static_cast<long long>(o.pair_contacts));
+                static_cast<long long>(o.handovers), static_cast<long long>(o.handed_pairs),
+                static_cast<long long>(o.handed_walls), static_cast<long long>(o.list_insertions),
+                static_cast<long long>(o.pair_contacts));
   return o;
 }
 
@@ -140,7 +147,11 @@ TEST(RebuildIndependence, RelistingTheMoversGivesIdenticalBits) {
   EXPECT_GT(relisted.pair_contacts, 1000) << "the bed should have settled into contact";
   if (Comm(MPI_COMM_WORLD).size() > 1) {
     EXPECT_GT(relisted.copies, 0) << "a mover should have come next to another rank";
-    EXPECT_GT(relisted.handed_history, 0) << "a mover in contact should have changed owner";
+    if (Comm(MPI_COMM_WORLD).size() == 2) { // (the two x halves: the bed settles across x = 0)
+      EXPECT_GT(relisted.handed_pairs, 0) << "a mover in contact should have changed owner";
+      EXPECT_GT(relisted.handed_walls, 0) << "a mover on the cone should have changed owner";
+    }
+    EXPECT_GT(relisted.handovers, 0) << "a mover should have changed owner";
   }
 }
 
@@ -221,10 +232,11 @@ TEST(RebuildIndependence, MoversComingNextToAnotherRankAreSentThere) {
 // tangential history (the walls' history, zero here, is checked by the pour above, where
 // handed particles also leave walls with friction). A record
 // lost or misfiled, a copy left stale or the halo plan out of step would end in other bits than
-// with every list update a full rebuild. Still spheres on the floor away from the channel keep
-// the movers few among each rank's particles (many movers make a full rebuild). With 3 ranks
-// (oversubscribed, correctness only) the rows come into a one-cell slab whose neighbourhood
-// holds another rank: a full rebuild there.
+// with every list update a full rebuild (and the copies are checked against a rebuild's after
+// every re-listing). Still spheres on the floor away from the channel keep the movers few
+// among each rank's particles (many movers make a full rebuild). With 3 or 4 ranks
+// (oversubscribed, correctness only) the others own the cells beyond y = 0.02, next to the
+// rows' path on both sides of x = 0.05: they hold copies of the rows and learn the new owner.
 Outcome slide_across(const Comm& world, bool relisting) {
   Scene s = scenes::paper_scene(2e-5, 1.0);
   s.name = "slide-across";
@@ -251,6 +263,10 @@ Outcome slide_across(const Comm& world, bool relisting) {
   for (int ix = 0; ix < 43; ++ix)
     for (int iy = 0; iy < 27; ++iy)
       s.particles.push_back(scenes::particle(0, Vec3(0.0015 + 0.0023 * ix, 0.06 + 0.0022 * iy, r)));
+  for (int ix = 0; ix < 7; ++ix) // beside the channel, clear of the side walls
+    for (int iy = 0; iy < 8; ++iy)
+      for (double x0 : {0.0015, 0.0835})
+        s.particles.push_back(scenes::particle(0, Vec3(x0 + 0.0023 * ix, 0.0015 + 0.0022 * iy, r)));
   constexpr int kRows = 3;
   for (int k = 0; k < kRows; ++k)
     for (int j = 0; j < 4; ++j) {
@@ -261,10 +277,11 @@ Outcome slide_across(const Comm& world, bool relisting) {
   Simulation sim(s, world);
   const CellGrid& g = sim.decomposition().grid();
   std::vector<int> owner(static_cast<std::size_t>(g.n_cells()));
-  for (CellIndex c = 0; c < g.n_cells(); ++c) { // rank 0 below x = 0.05, the others above
-    const int ix = g.coords_of(c)[0];
-    owner[static_cast<std::size_t>(c)] =
-        ix < 5 || world.size() == 1 ? 0 : 1 + (ix - 5) % (world.size() - 1);
+  for (CellIndex c = 0; c < g.n_cells(); ++c) { // rank 0 below x = 0.05, rank 1 above
+    const auto cell = g.coords_of(c);
+    int o = world.size() == 1 || cell[0] < 5 ? 0 : 1;
+    if (world.size() > 2 && cell[1] >= 2) o = 2 + cell[0] % (world.size() - 2); // y >= 0.02
+    owner[static_cast<std::size_t>(c)] = o;
   }
   sim.set_cell_owners(owner);
   select_pair_kernel(sim, "scalar", false);
@@ -276,14 +293,15 @@ Outcome slide_across(const Comm& world, bool relisting) {
   o.rebuilds = sim.rebuilds();
   o.relists = sim.relists();
   o.pair_contacts = sim.stats().pair_contacts;
-  o.handovers = world.sum(sim.handovers_at_relists());
-  o.handed_history = world.sum(sim.history_handed_over());
+  count_handovers(world, sim, o);
   if (world.is_root())
     std::printf("rows across, re-listing %s: %lld rebuilds, %lld re-listings of the movers "
-                "(%lld handovers with %lld history records), %lld pair contacts\n",
+                "(%lld handovers with %lld pair and %lld wall history records; %lld copies "
+                "learned a new owner), %lld pair contacts\n",
                 relisting ? "on" : "off", static_cast<long long>(o.rebuilds),
                 static_cast<long long>(o.relists), static_cast<long long>(o.handovers),
-                static_cast<long long>(o.handed_history), static_cast<long long>(o.pair_contacts));
+                static_cast<long long>(o.handed_pairs), static_cast<long long>(o.handed_walls),
+                static_cast<long long>(o.owners_learned), static_cast<long long>(o.pair_contacts));
   return o;
 }
 
@@ -297,11 +315,18 @@ TEST(RebuildIndependence, ParticlesHandedToAnotherRankKeepTheirHistory) {
     if (rec.v[0] > 0.1) x_min = std::min(x_min, rec.x[0]);
   EXPECT_GT(x_min, 0.052) << "every row should have crossed x = 0.05, still sliding";
   if (world.size() == 2) {
-    EXPECT_GE(handed.handovers, 3 * 4) << "each sphere should be handed over at a re-listing";
-    // Each sphere: the floor, its one or two neighbours, the side wall of an outer one.
-    EXPECT_GE(handed.handed_history, 3 * (4 + 6 + 2)) << "with the history of its contacts";
-    EXPECT_LT(handed.rebuilds, full.rebuilds);
+    EXPECT_EQ(handed.handovers, 3 * 4) << "each sphere should be handed over at a re-listing";
+    // Per row: 3 contacts between neighbours (a record for each end), 4 on the floor, 2 on
+    // the side walls.
+    EXPECT_EQ(handed.handed_pairs, 3 * 6) << "with the history of its contacts";
+    EXPECT_EQ(handed.handed_walls, 3 * 6);
   }
+  if (world.size() > 2) { // (some rows cross at a full rebuild that another rank asked for)
+    EXPECT_GT(handed.handovers, 4);
+    EXPECT_GT(handed.handed_pairs, 4);
+    EXPECT_GT(handed.owners_learned, 0) << "the other ranks hold copies and learn the new owner";
+  }
+  if (world.size() > 1) EXPECT_LT(handed.rebuilds, full.rebuilds);
 }
 
 TEST(RebuildIndependence, ScalarAndSimdPassesGiveIdenticalBits) {

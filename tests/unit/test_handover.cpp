@@ -43,6 +43,9 @@ TEST(Handover, SlotsKeepOrderWithArrivalsAndDeparturesInIdOrder) {
   EXPECT_EQ(o.new_of_old[9], -1) << "the dropped copy is gone";
   EXPECT_FALSE(o.identity());
   EXPECT_TRUE(handover_order(ten(), {}, {}, {}).identity());
+  // The same slots in the same order, yet not nothing: one more owned, or one fewer ghost.
+  EXPECT_FALSE(handover_order(ten(), {}, {6}, {}).identity()) << "the first ghost arrives";
+  EXPECT_FALSE(handover_order(ten(), {}, {}, {9}).identity()) << "the last ghost goes";
 }
 
 TEST(Handover, CandidatesNameTheSameParticlesInAscendingLowerSlot) {

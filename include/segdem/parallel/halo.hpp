@@ -42,7 +42,7 @@ public:
   // copy, its full ghost record; the copies other ranks send here are appended as ghosts at
   // the end of p and join the refresh plan. Each (rank, owned slot) of `drops`, a particle
   // that left the neighbourhood of that rank, has its copy there dropped (it leaves the plan
-  // at both ends; the receiver removes the ghost at reassign()). A flagged particle in
+  // at both ends; the receiver's ghost goes when the slots are reordered). A flagged particle in
   // `handovers` goes to the rank
   // that owns its new cell, which holds a copy of it: that copy gets the full state and
   // the history records (`handover_records`, grouped by handover), and the other copies learn
@@ -52,7 +52,9 @@ public:
     int to;            // the new owner
   };
   struct RelistIn {
-    std::vector<std::int32_t> flagged;  // ghosts flagged by their owners, then the new ghosts
+    // Every ghost its owner flagged (re-listed, handed here, handed on, or dropped), then the
+    // new ghosts: all take a new reference position or go.
+    std::vector<std::int32_t> flagged;
     std::vector<std::int32_t> arrivals; // ghost slots handed to this rank, full state unpacked
     std::vector<HistoryRecord> records; // the arrivals' contact history
     std::vector<std::pair<std::int32_t, int>> new_owner; // ghosts handed on elsewhere: slot, rank
@@ -72,8 +74,9 @@ public:
                 const std::vector<std::pair<std::int32_t, int>>& now_ghost,
                 const std::vector<std::pair<std::int32_t, std::vector<int>>>& now_owned);
   // Collective over the neighbouring ranks: each link's two ends agree on its number of
-  // copies, or a std::logic_error names the link (a refresh would read past the message).
-  void check_plan(const Comm& comm) const;
+  // copies (and with `ids`, on which particle each copy is), or a std::logic_error names the
+  // link (a refresh would read past the message, or fill the wrong ghost).
+  void check_plan(const Comm& comm, const Particles& p, bool ids) const;
 
   std::size_t ghosts_received() const;
   std::size_t copies_sent() const;
