@@ -2,6 +2,7 @@
 
 #include <climits>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace segdem {
@@ -37,41 +38,54 @@ std::int64_t Comm::sum(std::int64_t x) const {
 
 std::vector<double> Comm::reproducible_sums(const std::vector<std::vector<double>>& terms) const {
   const std::size_t n = terms.size();
-  std::vector<double> largest(n, 0.0), plain(n, 0.0);
+  // Per sum: the largest finite |term|, and how many terms are NaN, +inf and -inf.
+  std::vector<double> largest(n, 0.0), all_largest(n);
+  std::vector<std::int64_t> counts(5 * n, 0), all_counts(5 * n); // NaN, +inf, -inf, hi, lo
   for (std::size_t k = 0; k < n; ++k)
     for (double t : terms[k]) {
-      largest[k] = std::max(largest[k], std::fabs(t)); // (NaN is dropped here, kept in plain)
-      plain[k] += t;
+      if (std::isnan(t))
+        ++counts[5 * k];
+      else if (std::isinf(t))
+        ++counts[5 * k + (t > 0 ? 1 : 2)];
+      else
+        largest[k] = std::max(largest[k], std::fabs(t));
     }
-  std::vector<double> all_largest(n), all_plain(n);
   MPI_Allreduce(largest.data(), all_largest.data(), static_cast<int>(n), MPI_DOUBLE, MPI_MAX,
                 comm_);
-  MPI_Allreduce(plain.data(), all_plain.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM, comm_);
-  // Each term as an integer multiple of the quantum 2^(e - 59), |integer| <= 2^60, split in a
-  // high and a low part of 30 bits so that 2^33 terms sum without overflow.
-  std::vector<std::int64_t> parts(2 * n, 0), all_parts(2 * n);
+  // Each finite term as an integer multiple of the quantum 2^(e - 59), e = ilogb(largest), so
+  // |integer| <= 2^60, split in a high part and a low part of 30 bits so that 2^33 terms sum
+  // without overflow.
   std::vector<int> e(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
-    if (all_largest[k] == 0 || !std::isfinite(all_largest[k])) continue;
+    if (all_largest[k] == 0) continue;
     e[k] = std::ilogb(all_largest[k]);
     for (double t : terms[k]) {
       if (!std::isfinite(t)) continue;
       const std::int64_t q = std::llround(std::ldexp(t, 59 - e[k]));
       const std::int64_t hi = q >> 30; // floor, so that lo is in [0, 2^30)
-      parts[2 * k] += hi;
-      parts[2 * k + 1] += q - hi * (std::int64_t{1} << 30);
+      counts[5 * k + 3] += hi;
+      counts[5 * k + 4] += q - hi * (std::int64_t{1} << 30);
     }
   }
-  MPI_Allreduce(parts.data(), all_parts.data(), static_cast<int>(2 * n), MPI_INT64_T, MPI_SUM,
+  MPI_Allreduce(counts.data(), all_counts.data(), static_cast<int>(5 * n), MPI_INT64_T, MPI_SUM,
                 comm_);
   std::vector<double> out(n);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < n; ++k) {
-    if (!std::isfinite(all_plain[k]) || !std::isfinite(all_largest[k])) {
-      out[k] = all_plain[k];
+    const std::int64_t* c = &all_counts[5 * k];
+    if (c[0] > 0 || (c[1] > 0 && c[2] > 0)) {
+      out[k] = std::numeric_limits<double>::quiet_NaN(); // one NaN, whatever the order
       continue;
     }
-    out[k] = std::ldexp(static_cast<double>(all_parts[2 * k]), 30 + e[k] - 59) +
-             std::ldexp(static_cast<double>(all_parts[2 * k + 1]), e[k] - 59);
+    if (c[1] > 0 || c[2] > 0) {
+      out[k] = c[1] > 0 ? kInf : -kInf;
+      continue;
+    }
+    // Carry the low part's whole multiples of 2^30 into the high part first, so that the
+    // two conversions to double round as little as they can.
+    const std::int64_t hi = c[3] + (c[4] >> 30), lo = c[4] & ((std::int64_t{1} << 30) - 1);
+    out[k] = std::ldexp(static_cast<double>(hi), 30 + e[k] - 59) +
+             std::ldexp(static_cast<double>(lo), e[k] - 59);
   }
   return out;
 }

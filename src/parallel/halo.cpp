@@ -326,33 +326,40 @@ void Halo::reassign(const SlotOrder& order, const Particles& p,
 }
 
 void Halo::check_plan(const Comm& comm, const Particles& p, bool ids) const {
-  if (ranks_.empty()) return;
-  std::vector<std::vector<std::int64_t>> n_out(ranks_.size(), std::vector<std::int64_t>(1));
-  std::vector<std::vector<std::int64_t>> n_in(ranks_.size(), std::vector<std::int64_t>(1));
-  for (std::size_t r = 0; r < ranks_.size(); ++r)
-    n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
-  exchange(comm, ranks_, n_out, n_in, kTagCount);
-  for (std::size_t r = 0; r < ranks_.size(); ++r)
+  // Every rank calls this (a re-listing is collective), so one rank's finding stops them all,
+  // not only the one that saw it.
+  const auto agree = [&](const std::string& problem) {
+    const Comm::Failure f = comm.first_failure(problem.empty() ? 0 : 1, problem);
+    if (f.code != 0) throw std::logic_error(f.message);
+  };
+  std::string problem;
+  const std::size_t nr = ranks_.size();
+  std::vector<std::vector<std::int64_t>> n_out(nr, std::vector<std::int64_t>(1));
+  std::vector<std::vector<std::int64_t>> n_in(nr, std::vector<std::int64_t>(1));
+  for (std::size_t r = 0; r < nr; ++r) n_out[r][0] = static_cast<std::int64_t>(send_[r].size());
+  if (nr > 0) exchange(comm, ranks_, n_out, n_in, kTagCount);
+  for (std::size_t r = 0; r < nr && problem.empty(); ++r)
     if (n_in[r][0] != static_cast<std::int64_t>(recv_slots_[r].size()))
-      throw std::logic_error("Halo: rank " + std::to_string(ranks_[r]) + " sends " +
-                             std::to_string(n_in[r][0]) + " copies to rank " +
-                             std::to_string(rank_) + ", which expects " +
-                             std::to_string(recv_slots_[r].size()));
+      problem = "Halo: rank " + std::to_string(ranks_[r]) + " sends " + std::to_string(n_in[r][0]) +
+                " copies to rank " + std::to_string(rank_) + ", which expects " +
+                std::to_string(recv_slots_[r].size());
+  agree(problem);
   if (!ids) return;
-  std::vector<std::vector<ParticleId>> id_out(ranks_.size()), id_in(ranks_.size());
-  for (std::size_t r = 0; r < ranks_.size(); ++r) {
+  std::vector<std::vector<ParticleId>> id_out(nr), id_in(nr);
+  for (std::size_t r = 0; r < nr; ++r) {
     for (std::int32_t i : send_[r]) id_out[r].push_back(p.id[static_cast<std::size_t>(i)]);
     id_in[r].resize(recv_slots_[r].size());
   }
-  exchange(comm, ranks_, id_out, id_in, kTagCount);
-  for (std::size_t r = 0; r < ranks_.size(); ++r)
-    for (std::size_t k = 0; k < id_in[r].size(); ++k)
-      if (id_in[r][k] != p.id[static_cast<std::size_t>(recv_slots_[r][k])])
-        throw std::logic_error("Halo: copy " + std::to_string(k) + " from rank " +
-                               std::to_string(ranks_[r]) + " is particle " +
-                               std::to_string(id_in[r][k]) + ", but rank " + std::to_string(rank_) +
-                               " files it under particle " +
-                               std::to_string(p.id[static_cast<std::size_t>(recv_slots_[r][k])]));
+  if (nr > 0) exchange(comm, ranks_, id_out, id_in, kTagCount);
+  for (std::size_t r = 0; r < nr && problem.empty(); ++r)
+    for (std::size_t k = 0; k < id_in[r].size() && problem.empty(); ++k) {
+      const ParticleId here = p.id[static_cast<std::size_t>(recv_slots_[r][k])];
+      if (id_in[r][k] != here)
+        problem = "Halo: copy " + std::to_string(k) + " from rank " + std::to_string(ranks_[r]) +
+                  " is particle " + std::to_string(id_in[r][k]) + ", but rank " +
+                  std::to_string(rank_) + " files it under particle " + std::to_string(here);
+    }
+  agree(problem);
 }
 
 void Halo::shift_ghosts(std::int32_t k) {

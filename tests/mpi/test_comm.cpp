@@ -66,39 +66,50 @@ TEST(Comm, AllToAllDeliversEveryRecordInSourceOrder) {
   EXPECT_TRUE(nothing.empty());
 }
 
-// Kinetic-energy-like terms over 13 orders of magnitude: split among the ranks by index (on
-// one rank all of them), added in reverse order here; the sum must be bitwise the one of all
-// terms on one rank in index order (rank 0 alone, on a self communicator), and within the
-// rounding of the quantum of the exact sum (long double, sorted).
+// Kinetic-energy-like terms over 13 orders of magnitude, then their negatives halved, then a
+// mixed-sign sum that nearly cancels: split among the ranks by index (on one rank all of
+// them), added in reverse order here; each sum must be bitwise the one of all terms on one
+// rank in index order (rank 0 alone, on a self communicator), and within the rounding of the
+// quantum of the exact sum (long double, sorted).
 TEST(Comm, ReproducibleSumsDoNotDependOnTheSplit) {
   const Comm comm;
   std::mt19937_64 rng(11);
-  std::vector<double> all(5000);
-  for (double& t : all)
-    t = std::ldexp(std::uniform_real_distribution<double>(0.5, 1)(rng),
-                   -std::uniform_int_distribution<int>(0, 43)(rng));
-  std::vector<std::vector<double>> mine(2);
-  for (std::size_t i = all.size(); i-- > 0;) {
+  std::vector<std::vector<double>> all(3, std::vector<double>(5000));
+  for (std::size_t i = 0; i < all[0].size(); ++i) {
+    all[0][i] = std::ldexp(std::uniform_real_distribution<double>(0.5, 1)(rng),
+                           -std::uniform_int_distribution<int>(0, 43)(rng));
+    all[1][i] = -0.5 * all[0][i];
+    all[2][i] = (i % 2 == 0 ? 1 : -1) * all[0][i / 2 * 2]; // pairs that cancel, and a rest
+  }
+  all[2].back() = 1e-9;
+  std::vector<std::vector<double>> mine(3);
+  for (std::size_t i = all[0].size(); i-- > 0;) {
     if (static_cast<int>(i % static_cast<std::size_t>(comm.size())) != comm.rank()) continue;
-    mine[0].push_back(all[i]);
-    mine[1].push_back(-0.5 * all[i]); // negative terms too
+    for (std::size_t k = 0; k < 3; ++k) mine[k].push_back(all[k][i]);
   }
   const std::vector<double> got = comm.reproducible_sums(mine);
-  ASSERT_EQ(got.size(), 2u);
-  const Comm self(MPI_COMM_SELF);
-  const std::vector<double> alone =
-      self.reproducible_sums({all, std::vector<double>(all.size(), 0.0)});
-  EXPECT_EQ(std::memcmp(&got[0], &alone[0], sizeof(double)), 0) << got[0] << " vs " << alone[0];
-  long double exact = 0;
-  std::vector<double> sorted = all;
-  std::sort(sorted.begin(), sorted.end());
-  for (double t : sorted) exact += t;
-  EXPECT_NEAR(got[0], static_cast<double>(exact), 1e-15 * static_cast<double>(exact));
-  EXPECT_NEAR(got[1], -0.5 * static_cast<double>(exact), 1e-15 * static_cast<double>(exact));
-  // A sum with a NaN term is NaN, as a plain sum would be; an empty one is zero.
-  std::vector<std::vector<double>> odd(2);
-  if (comm.rank() == 0) odd[0] = {1.0, std::numeric_limits<double>::quiet_NaN()};
+  ASSERT_EQ(got.size(), 3u);
+  const std::vector<double> alone = Comm(MPI_COMM_SELF).reproducible_sums(all);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(std::memcmp(&got[k], &alone[k], sizeof(double)), 0)
+        << "sum " << k << ": " << got[k] << " vs " << alone[k];
+    std::vector<double> sorted = all[k];
+    std::sort(sorted.begin(), sorted.end(),
+              [](double a, double b) { return std::fabs(a) < std::fabs(b); });
+    long double exact = 0;
+    for (double t : sorted) exact += t;
+    // N/2 quanta of 2^-59 of the largest term (about 1) at most.
+    EXPECT_NEAR(got[k], static_cast<double>(exact), 5000 * std::ldexp(1.0, -59)) << "sum " << k;
+  }
+  // NaN, or both infinities, give NaN; one infinity gives it; an empty sum is zero.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> odd(4);
+  if (comm.rank() == 0) odd = {{1.0, std::numeric_limits<double>::quiet_NaN()}, {}, {-kInf, 2.0}};
+  if (comm.rank() == comm.size() - 1) odd.resize(4), odd[3] = {kInf, -kInf};
+  odd.resize(4);
   const std::vector<double> o = comm.reproducible_sums(odd);
   EXPECT_TRUE(std::isnan(o[0]));
   EXPECT_EQ(o[1], 0.0);
+  EXPECT_EQ(o[2], -kInf);
+  EXPECT_TRUE(std::isnan(o[3]));
 }

@@ -233,10 +233,10 @@ TEST(RebuildIndependence, MoversComingNextToAnotherRankAreSentThere) {
 // handed particles also leave walls with friction). A record
 // lost or misfiled, a copy left stale or the halo plan out of step would end in other bits than
 // with every list update a full rebuild (and the copies are checked against a rebuild's after
-// every re-listing). Still spheres on the floor away from the channel keep the movers few
-// among each rank's particles (many movers make a full rebuild). With 3 or 4 ranks
-// (oversubscribed, correctness only) the others own the cells beyond y = 0.02, next to the
-// rows' path on both sides of x = 0.05: they hold copies of the rows and learn the new owner.
+// every re-listing). Still spheres on the floor away from the channel keep the re-listed
+// candidates a small part of each rank's (a long unsorted tail of them makes a full rebuild). With
+// 3 or 4 ranks (oversubscribed, correctness only) the others own the cells beyond y = 0.02, next to
+// the rows' path on both sides of x = 0.05: they hold copies of the rows and learn the new owner.
 Outcome slide_across(const Comm& world, bool relisting) {
   Scene s = scenes::paper_scene(2e-5, 1.0);
   s.name = "slide-across";

@@ -1,10 +1,11 @@
 // Hard case H3 (issue #11): a dt ladder up to the guard (dt <= 0.5 t_R, the deck's limit). A
 // sphere bounces on the floor under gravity, ten times. In flight the step conserves
-// E = m v^2 / 2 + m g z exactly (a constant force), so E measured in each flight compares the
-// bounces: with the undamped law it stays within a bound at every rung, with the damped law it
-// falls at every bounce. Past the guard the ladder goes on until the undamped bounce gains
-// energy (5 % over the ten bounces) or the state is no longer finite: that first unstable
-// fraction is printed, and it must lie above the guard.
+// E = m v^2 / 2 + m g (z - r) exactly (a constant force; z - r is the height of the sphere's
+// bottom above the floor, so E is the bounce's own energy), so E measured in each flight
+// compares the bounces: with the undamped law it stays within a bound at every rung, with the
+// damped law it falls at every bounce. Past the guard the ladder goes on until the undamped
+// bounce gains energy (5 % over the ten bounces) or the state is no longer finite: that first
+// unstable fraction is printed, and it must lie above the guard.
 #include "physics_helpers.hpp"
 #include "segdem/simulation.hpp"
 
@@ -44,7 +45,7 @@ Bounces bounce(int sp, double fraction, bool damped, int n) {
   Simulation sim(s, Comm());
   Bounces b;
   const auto energy = [&](const Particles& p) {
-    return 0.5 * m * p.v[0].squaredNorm() + m * phys::kG0 * p.x[0].z();
+    return 0.5 * m * p.v[0].squaredNorm() + m * phys::kG0 * (p.x[0].z() - r);
   };
   b.flight_energy.push_back(energy(sim.particles()));
   bool in_contact = false;
@@ -75,8 +76,8 @@ double drift(const Bounces& b) {
 
 TEST(StabilityH3, DtLadderUpToTheGuardKeepsBouncesBoundedAndDecaying) {
   constexpr int kBounces = 10;
-  constexpr double kBound = 2.5e-2;   // the most measured, 1.7e-2 at 0.5 t_R, and a margin
-  constexpr double kFineBound = 2e-3; // up to 0.1 t_R (measured 6.2e-4)
+  constexpr double kBound = 3e-2;     // the most measured, 2.3e-2 at 0.5 t_R, and a margin
+  constexpr double kFineBound = 2e-3; // up to 0.1 t_R (measured 8.2e-4)
   for (int sp : {0, 1}) {
     double worst = 0;
     for (double f : {0.05, 0.1, 0.2, 0.3, 0.43, 0.5}) {
@@ -107,9 +108,10 @@ TEST(StabilityH3, DtLadderUpToTheGuardKeepsBouncesBoundedAndDecaying) {
       }
     }
     std::printf("H3 species %d: undamped energy drift over %d bounces up to dt = 0.5 t_R: %.2e "
-                "(bound 2.5e-2); first unstable dt: %.1f t_R%s\n",
+                "(bound 3e-2); first unstable dt: %.1f t_R%s\n",
                 sp, kBounces, worst, first_unstable > 0 ? first_unstable : 3.0,
                 first_unstable > 0 ? "" : " or more (stable to the end of the ladder)");
-    EXPECT_TRUE(first_unstable == 0 || first_unstable > 0.5) << "unstable below the guard";
+    ASSERT_GT(first_unstable, 0) << "the ladder should find where the undamped bounce fails";
+    EXPECT_GT(first_unstable, 0.5) << "species " << sp << ": unstable below the guard";
   }
 }

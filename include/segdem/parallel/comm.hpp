@@ -25,9 +25,10 @@ public:
   std::int64_t sum(std::int64_t x) const;
   // Sums over ranks that do not depend on how the terms are split among the ranks or in what
   // order they are added (the snapshot observables, design.md 2.3): terms[k] holds this rank's
-  // terms of sum k; each term is rounded to a multiple of 2^-59 of the largest |term| of its sum
-  // on any rank, and the integers are summed exactly. A sum with a non-finite term is NaN or
-  // infinite, as a plain sum would be.
+  // terms of sum k; each term is rounded to a multiple of the quantum 2^(ilogb(m) - 59), m the
+  // largest |term| of its sum on any rank (2^-60 to 2^-59 of m), and the integers are summed
+  // exactly: the error is at most N/2 quanta for N terms, plus the final rounding. A sum with a
+  // NaN term, or with both infinities, is NaN; with one infinity, that infinity.
   std::vector<double> reproducible_sums(const std::vector<std::vector<double>>& terms) const;
   std::int64_t max(std::int64_t x) const;
   std::int64_t min(std::int64_t x) const;

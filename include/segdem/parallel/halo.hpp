@@ -73,9 +73,9 @@ public:
   void reassign(const SlotOrder& order, const Particles& p,
                 const std::vector<std::pair<std::int32_t, int>>& now_ghost,
                 const std::vector<std::pair<std::int32_t, std::vector<int>>>& now_owned);
-  // Collective over the neighbouring ranks: each link's two ends agree on its number of
-  // copies (and with `ids`, on which particle each copy is), or a std::logic_error names the
-  // link (a refresh would read past the message, or fill the wrong ghost).
+  // Collective (every rank): each link's two ends agree on its number of copies (and with
+  // `ids`, on which particle each copy is), or every rank throws a std::logic_error naming the
+  // first bad link (a refresh would read past the message, or fill the wrong ghost).
   void check_plan(const Comm& comm, const Particles& p, bool ids) const;
 
   std::size_t ghosts_received() const;
