@@ -76,7 +76,7 @@ void ContactStore::finish(const std::vector<std::int32_t>& touching,
   hist.swap(spare);
 }
 
-void ContactStore::pair_begins(std::size_t k) {
+std::int32_t ContactStore::new_pair_slot() {
   const auto uw = static_cast<std::size_t>(width_);
   std::int32_t s;
   if (!pair_free_.empty()) {
@@ -87,6 +87,12 @@ void ContactStore::pair_begins(std::size_t k) {
     reserve_gently(pair_hist_, pair_hist_.size() + uw);
     pair_hist_.resize(pair_hist_.size() + uw);
   }
+  return s;
+}
+
+void ContactStore::pair_begins(std::size_t k) {
+  const auto uw = static_cast<std::size_t>(width_);
+  const std::int32_t s = new_pair_slot();
   std::fill_n(&pair_hist_[static_cast<std::size_t>(s) * uw], uw, 0.0);
   pair_slot_[k] = s;
 }
@@ -311,15 +317,7 @@ void ContactStore::take_set_aside(const std::vector<HistoryRecord>& received) {
         set_aside_.begin(), end, SetAside{a, b, 0},
         [](const SetAside& l, const SetAside& x) { return set_aside_less(l.a, l.b, x.a, x.b); });
     if (it != end && it->a == a && it->b == b) continue; // this rank held the same bits
-    std::int32_t s;
-    if (!pair_free_.empty()) {
-      s = pair_free_.back();
-      pair_free_.pop_back();
-    } else {
-      s = static_cast<std::int32_t>(pair_hist_.size() / uw);
-      reserve_gently(pair_hist_, pair_hist_.size() + uw);
-      pair_hist_.resize(pair_hist_.size() + uw);
-    }
+    const std::int32_t s = new_pair_slot();
     std::copy_n(r.value, uw, &pair_hist_[static_cast<std::size_t>(s) * uw]);
     set_aside_.push_back({a, b, s});
   }

@@ -49,11 +49,12 @@ void reorder_particles(const SlotOrder& order, Particles& p) {
 }
 
 void renumber_pairs(const SlotOrder& order, PairList& pairs) {
-  for (std::int32_t& a : pairs.a) a = order.new_of_old[static_cast<std::size_t>(a)];
-  for (std::int32_t& b : pairs.b) b = order.new_of_old[static_cast<std::size_t>(b)];
-  for (std::size_t k = 0; k < pairs.size(); ++k)
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    pairs.a[k] = order.new_of_old[static_cast<std::size_t>(pairs.a[k])];
+    pairs.b[k] = order.new_of_old[static_cast<std::size_t>(pairs.b[k])];
     if (pairs.a[k] < 0 || pairs.b[k] < 0)
       throw std::logic_error("handover: a removed copy still has candidates");
+  }
 }
 
 void reorder_gather_rows(const SlotOrder& order, GatherList& gather) {

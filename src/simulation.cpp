@@ -189,13 +189,7 @@ void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
   for (std::size_t q = 0; q < k; ++q) {
     const auto slot = static_cast<std::int32_t>(n0 + q);
     fresh_slots.push_back(slot);
-    std::vector<int> to;
-    grid.for_each_neighbor(grid.coords(owned[q]->x), [&](CellIndex nc) {
-      const int o = dec_.owner(nc);
-      if (o != me && std::find(to.begin(), to.end(), o) == to.end()) to.push_back(o);
-    });
-    std::sort(to.begin(), to.end());
-    for (int o : to) halo_.add_send(o, slot);
+    for (int o : ranks_around(grid.coords(owned[q]->x))) halo_.add_send(o, slot);
   }
   for (std::size_t q = 0; q < ghosts.size(); ++q) {
     append(*ghosts[q]);
@@ -309,14 +303,11 @@ std::vector<int> Simulation::holders(const std::array<int, 3>& c) const {
   return r;
 }
 
-// The other ranks that own a cell next to cell c: where the halo sends a particle of c.
+// The other ranks that own a cell next to cell c, one of this rank's: where the halo sends a
+// particle of c.
 std::vector<int> Simulation::ranks_around(const std::array<int, 3>& c) const {
-  std::vector<int> r;
-  dec_.grid().for_each_neighbor(c, [&](CellIndex n) {
-    const int o = dec_.owner(n);
-    if (o != comm_.rank() && std::find(r.begin(), r.end(), o) == r.end()) r.push_back(o);
-  });
-  std::sort(r.begin(), r.end());
+  std::vector<int> r = holders(c);
+  std::erase(r, comm_.rank());
   return r;
 }
 

@@ -93,6 +93,8 @@ public:
 private:
   ParticleRecords collect(const Particles& p, const PairList& pairs, const GatherList& gather,
                           const WallList& walls) const;
+  // A history slot of pair_hist_ for a contact: a freed one, or one more.
+  std::int32_t new_pair_slot();
   void append_records(const Particles& p, const PairList& pairs, const GatherList& gather,
                       const WallList& walls, std::size_t i, std::vector<HistoryRecord>& out) const;
   // Gives the held pair slots anew in candidate order, so that the pass reads the history in
