@@ -1,7 +1,11 @@
 // GoogleTest main for every test that needs MPI (Simulations, MPI-IO snapshots).
 // Rank 0 prints the usual report; the other ranks print only their failures, tagged with the
 // rank. Every rank runs every test (writes are collective).
+#include "segdem/fp_traps.hpp"
+
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <string>
@@ -38,6 +42,16 @@ int main(int argc, char** argv) {
     auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
     delete listeners.Release(listeners.default_result_printer());
     listeners.Append(new RankFailurePrinter(rank));
+  }
+  // SEGDEM_TRAP_FP=1 (set by ctest for the stability label in the sanitizer build): invalid
+  // operations, divisions by zero and overflows stop the test with SIGFPE where they happen.
+  if (const char* trap = std::getenv("SEGDEM_TRAP_FP"); trap && std::strcmp(trap, "1") == 0) {
+    if (!segdem::enable_fp_traps()) {
+      std::fprintf(stderr, "SEGDEM_TRAP_FP=1 but this platform cannot trap floating-point "
+                           "exceptions\n");
+      MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+    if (rank == 0) std::printf("floating-point traps on (invalid, divide by zero, overflow)\n");
   }
   int failed = RUN_ALL_TESTS();
   // A failure on any rank fails the run on every rank.

@@ -1,10 +1,16 @@
 # Hard cases that must stay numerically stable (issue #11): ctest label "stability".
 add_executable(test_stability test_impact_stability.cpp test_rest_stability.cpp
-                              test_ladder_stability.cpp)
+                              test_ladder_stability.cpp test_fp_traps.cpp)
 target_link_libraries(test_stability PRIVATE segdem_mpi_gtest_main)
 target_include_directories(test_stability PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+# The sanitizer build is the debug build: there the hard cases also run with floating-point
+# traps (an invalid operation, a division by zero or an overflow stops the test with SIGFPE).
+set(SEGDEM_STABILITY_ENV "${SEGDEM_MPI_TEST_ENV}")
+if(SEGDEM_SANITIZE)
+  list(APPEND SEGDEM_STABILITY_ENV "SEGDEM_TRAP_FP=1")
+endif()
 gtest_discover_tests(test_stability PROPERTIES LABELS "stability" TIMEOUT 600
-                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+                     ENVIRONMENT "${SEGDEM_STABILITY_ENV}" DISCOVERY_TIMEOUT 60)
 
 # H10: a run at ~5 Rayleigh times per step blows up and is stopped (exit 3, step and particle
 # named, no final state).

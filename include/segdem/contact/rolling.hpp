@@ -25,9 +25,10 @@ struct RollingConstantTorquePolicy {
     const T w_mag = lane_sqrt(dot(w_t, w_t));
     const T cap = w_mag * c.i_eff / (T(dt) * n_roll);
     const T m = lane_min(c.rolling_length * f_normal, cap);
-    const Vec3T<T> torque = (-m / w_mag) * w_t;
+    const auto still = w_mag == T(0.0); // no relative rolling, no torque (divisor guarded)
+    const Vec3T<T> torque = (-m / select(still, T(1.0), w_mag)) * w_t;
     const Vec3T<T> zero{T(0.0), T(0.0), T(0.0)};
-    return select(w_mag == T(0.0), zero, torque); // no relative rolling, no torque
+    return select(still, zero, torque);
   }
 };
 

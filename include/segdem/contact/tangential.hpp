@@ -35,7 +35,7 @@ struct TangentialMindlinPolicy {
     if (rescale) {
       const T len2 = dot(delta_t, delta_t);
       const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
-      delta_t = select(both, lane_sqrt(old_len2 / len2) * delta_t, delta_t);
+      delta_t = select(both, lane_sqrt(old_len2 / select(both, len2, T(1.0))) * delta_t, delta_t);
     }
     const Vec3T<T> u_t = u - dot(u, n) * n;
     delta_t = delta_t + T(dt) * u_t;
@@ -44,9 +44,13 @@ struct TangentialMindlinPolicy {
     const T limit = c.mu * f_limit; // Coulomb force
     const T dt_max = c.slip_ratio * delta;
     const T len = lane_sqrt(dot(delta_t, delta_t));
-    // Not finite where len == 0: masked below. (Divisions are the slowest step of the pass:
-    // one reciprocal and products where the same divisor recurs.)
-    const Vec3T<T> dir = (T(1.0) / len) * delta_t;
+    const auto zero = len == T(0.0);
+    // Where len == 0 the direction is unused (masked below); dividing by 1 there keeps every
+    // intermediate finite, so a run with floating-point traps (fp_traps.hpp) stops only on real
+    // faults. The same holds for each guarded divisor and root below: the lanes that are kept
+    // see the unguarded value, bit for bit. (Divisions are the slowest step of the pass: one
+    // reciprocal and products where the same divisor recurs.)
+    const Vec3T<T> dir = (T(1.0) / select(zero, T(1.0), len)) * delta_t;
 
     // Gross sliding: Coulomb force, no damping, history truncated to the slip limit.
     auto sliding = len >= dt_max;
@@ -54,17 +58,19 @@ struct TangentialMindlinPolicy {
     Vec3T<T> h_slide = dt_max * dir;
 
     // Sticking: Mindlin's partial slip with tangent-stiffness damping, then the safety clip
-    // (physics.md 1.4.6). Not finite where sliding (sqrt of a negative): masked below.
-    const T inv_dt_max = T(1.0) / dt_max;
+    // (physics.md 1.4.6). Unused where sliding (masked below): the root is taken of max(1 - x, 0)
+    // and the slip limit is 1 where it is 0 (mu = 0: every displacement slides).
+    const T inv_dt_max = T(1.0) / select(dt_max > T(0.0), dt_max, T(1.0));
     const T x = len * inv_dt_max;
-    const T s = lane_sqrt(T(1.0) - x);
+    const T s = lane_sqrt(lane_max(T(1.0) - x, T(0.0)));
     const T one_minus_x_15 = (T(1.0) - x) * s;
     const T f_spring = spring * (T(1.0) - one_minus_x_15);
     const Vec3T<T> f_elastic = (-f_spring) * dir;
     const Vec3T<T> f_damp = ((-c.damp_t) * lane_sqrt(f_cn * s * inv_dt_max)) * u_t;
     Vec3T<T> f = f_elastic + f_damp;
     const T mag2 = dot(f, f);
-    f = select(mag2 > limit * limit, (limit / lane_sqrt(mag2)) * f, f);
+    const auto clip = mag2 > limit * limit;
+    f = select(clip, (limit / lane_sqrt(select(clip, mag2, T(1.0)))) * f, f);
 
     if (limit_from_total) {
       // The spring reached the Coulomb limit below delta_t,max (the limit is below mu F_cn):
@@ -72,13 +78,13 @@ struct TangentialMindlinPolicy {
       // limit, 1 - (1 - x_c)^1.5 = r = limit / spring, so that a reversal unloads at once.
       // r >= 1 (the limit at or above mu F_cn) keeps delta_t,max; r = 0 clears the history.
       sliding = sliding || (f_spring >= limit);
-      const T r = select(limit < spring, limit / spring, T(1.0));
+      const auto below = limit < spring;
+      const T r = select(below, limit / select(below, spring, T(1.0)), T(1.0));
       const T q = T(1.0) - r;
       const T x_c = T(1.0) - lane_cbrt(q * q);
       h_slide = (x_c * dt_max) * dir;
     }
 
-    const auto zero = len == T(0.0);
     const auto slides = sliding && !zero;
     f = select(slides, f_slide, f);
     delta_t = select(slides, h_slide, delta_t);
