@@ -1,6 +1,7 @@
 # Hard cases that must stay numerically stable (issue #11): ctest label "stability".
 add_executable(test_stability test_impact_stability.cpp test_rest_stability.cpp
-                              test_ladder_stability.cpp test_fp_traps.cpp)
+                              test_ladder_stability.cpp test_fp_traps.cpp
+                              test_contact_stability.cpp test_geometry_stability.cpp)
 target_link_libraries(test_stability PRIVATE segdem_mpi_gtest_main)
 target_include_directories(test_stability PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 # The sanitizer build is the debug build: there the hard cases also run with floating-point
