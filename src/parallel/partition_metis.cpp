@@ -38,16 +38,79 @@ struct CsrGraph {
   std::vector<idx_t> xadj, adjncy, vwgt, adjwgt;
 };
 
-// All cells, 26-neighbour edges; each undirected edge appears from both ends, no self loops.
-void build_adjacency(const CellGrid& grid, CsrGraph& g) {
-  const CellIndex n = grid.n_cells();
-  g.xadj.assign(static_cast<std::size_t>(n) + 1, 0);
+// The graph's vertices: one per cell that holds particles or touches one that does, and one per
+// block of block^3 cells for the rest (empty space far from the bed: it costs almost nothing,
+// and METIS's time grows with the vertices, so it is contracted). vertex_of[c] is cell c's
+// vertex; vertices are numbered in order of their first cell. block < 2 or no particle counts:
+// one vertex per cell.
+struct Coarsening {
+  std::vector<idx_t> vertex_of;
+  idx_t n_vertices = 0;
+};
+
+Coarsening coarsen_empty(const CellGrid& grid, const std::vector<double>* particles, int block) {
+  const auto n = static_cast<std::size_t>(grid.n_cells());
+  Coarsening k;
+  k.vertex_of.resize(n);
+  if (!particles || block < 2) {
+    for (std::size_t c = 0; c < n; ++c) k.vertex_of[c] = static_cast<idx_t>(c);
+    k.n_vertices = static_cast<idx_t>(n);
+    return k;
+  }
+  std::vector<char> near_bed(n, 0);
+  for (std::size_t c = 0; c < n; ++c) {
+    if ((*particles)[c] <= 0) continue;
+    near_bed[c] = 1;
+    grid.for_each_neighbor(grid.coords_of(static_cast<CellIndex>(c)),
+                           [&](CellIndex nb) { near_bed[static_cast<std::size_t>(nb)] = 1; });
+  }
+  const auto dims = grid.dims();
+  const auto blocks_along = [&](int d) { return (dims[d] + block - 1) / block; };
+  std::vector<idx_t> block_vertex(
+      static_cast<std::size_t>(blocks_along(0)) * blocks_along(1) * blocks_along(2), -1);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (near_bed[c]) {
+      k.vertex_of[c] = k.n_vertices++;
+      continue;
+    }
+    const auto x = grid.coords_of(static_cast<CellIndex>(c));
+    const std::size_t b = (static_cast<std::size_t>(x[2] / block) * blocks_along(1) +
+                           static_cast<std::size_t>(x[1] / block)) *
+                              blocks_along(0) +
+                          static_cast<std::size_t>(x[0] / block);
+    if (block_vertex[b] < 0) block_vertex[b] = k.n_vertices++;
+    k.vertex_of[c] = block_vertex[b];
+  }
+  return k;
+}
+
+// Per-vertex sums of a per-cell quantity.
+std::vector<double> sum_per_vertex(const Coarsening& k, const std::vector<double>& per_cell) {
+  std::vector<double> out(static_cast<std::size_t>(k.n_vertices), 0.0);
+  for (std::size_t c = 0; c < per_cell.size(); ++c)
+    out[static_cast<std::size_t>(k.vertex_of[c])] += per_cell[c];
+  return out;
+}
+
+// 26-neighbour edges between the vertices' cells; each undirected edge appears from both ends
+// (sorted, once however many cell pairs it stands for), no self loops.
+void build_adjacency(const CellGrid& grid, const Coarsening& k, CsrGraph& g) {
+  std::vector<std::vector<idx_t>> nbrs(static_cast<std::size_t>(k.n_vertices));
+  for (CellIndex c = 0; c < grid.n_cells(); ++c) {
+    const idx_t u = k.vertex_of[static_cast<std::size_t>(c)];
+    grid.for_each_neighbor(grid.coords_of(c), [&](CellIndex nb) {
+      const idx_t v = k.vertex_of[static_cast<std::size_t>(nb)];
+      if (v != u) nbrs[static_cast<std::size_t>(u)].push_back(v);
+    });
+  }
+  g.xadj.assign(nbrs.size() + 1, 0);
   g.adjncy.clear();
-  g.adjncy.reserve(static_cast<std::size_t>(n) * 26);
-  for (CellIndex c = 0; c < n; ++c) {
-    grid.for_each_neighbor(grid.coords_of(c),
-                           [&](CellIndex nb) { g.adjncy.push_back(static_cast<idx_t>(nb)); });
-    g.xadj[static_cast<std::size_t>(c) + 1] = static_cast<idx_t>(g.adjncy.size());
+  for (std::size_t u = 0; u < nbrs.size(); ++u) {
+    auto& list = nbrs[u];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    g.adjncy.insert(g.adjncy.end(), list.begin(), list.end());
+    g.xadj[u + 1] = static_cast<idx_t>(g.adjncy.size());
   }
 }
 
@@ -127,10 +190,13 @@ MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& wei
     return fail("grid of " + std::to_string(n_cells) +
                 " cells is too large for a 32-bit METIS graph (26 edges per cell)");
 
+  // Contracted empty space keeps the graph connected (contracting vertex sets of a connected
+  // graph leaves it connected), so CONTIG still holds for the vertices.
+  const Coarsening k = coarsen_empty(grid, halo_weight, opt.coarsen_block);
   CsrGraph g;
-  build_adjacency(grid, g);
-  vertex_weights(weight, g);
-  if (halo_weight) edge_weights(*halo_weight, g);
+  build_adjacency(grid, k, g);
+  vertex_weights(sum_per_vertex(k, weight), g);
+  if (halo_weight) edge_weights(sum_per_vertex(k, *halo_weight), g);
 
   idx_t options[METIS_NOPTIONS];
   METIS_SetDefaultOptions(options);
@@ -142,9 +208,9 @@ MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& wei
   options[METIS_OPTION_CONTIG] = opt.contig ? 1 : 0;
   options[METIS_OPTION_MINCONN] = opt.minconn ? 1 : 0;
 
-  idx_t nvtxs = static_cast<idx_t>(n_cells), ncon = 1, nparts = n_parts, objval = 0;
+  idx_t nvtxs = k.n_vertices, ncon = 1, nparts = n_parts, objval = 0;
   real_t ub = static_cast<real_t>(ubvec);
-  std::vector<idx_t> part(n_cells, -1);
+  std::vector<idx_t> part(static_cast<std::size_t>(nvtxs), -1);
   const int rc = METIS_PartGraphKway(&nvtxs, &ncon, g.xadj.data(), g.adjncy.data(), g.vwgt.data(),
                                      nullptr, halo_weight ? g.adjwgt.data() : nullptr, &nparts,
                                      nullptr, &ub, options, &objval, part.data());
@@ -160,12 +226,14 @@ MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& wei
   r.owner.resize(n_cells);
   std::vector<char> used(static_cast<std::size_t>(n_parts), 0);
   for (std::size_t c = 0; c < n_cells; ++c) {
-    if (part[c] < 0 || part[c] >= n_parts)
-      return fail("METIS put cell " + std::to_string(c) + " in part " + std::to_string(part[c]) +
+    const idx_t q = part[static_cast<std::size_t>(k.vertex_of[c])];
+    if (q < 0 || q >= n_parts)
+      return fail("METIS put cell " + std::to_string(c) + " in part " + std::to_string(q) +
                   ", outside [0, " + std::to_string(n_parts) + ")");
-    r.owner[c] = static_cast<int>(part[c]);
-    used[static_cast<std::size_t>(part[c])] = 1;
+    r.owner[c] = static_cast<int>(q);
+    used[static_cast<std::size_t>(q)] = 1;
   }
+  r.graph_vertices = static_cast<std::int64_t>(nvtxs);
   for (char u : used) r.empty_parts += u ? 0 : 1;
   if (r.empty_parts > 0)
     r.note = "METIS left " + std::to_string(r.empty_parts) + " of " + std::to_string(n_parts) +

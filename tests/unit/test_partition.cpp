@@ -4,8 +4,10 @@
 #include "segdem/parallel/partition.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <map>
 #include <numeric>
 #include <random>
 #include <set>
@@ -190,6 +192,54 @@ TEST(Partition, MetisIsReproducibleAndTakesHaloWeights) {
   EXPECT_TRUE(all_in_range(h.owner, load.weight.size(), 5));
   EXPECT_LE(imbalance(part_loads(h.owner, load.weight, 5)), 1.05);
   EXPECT_GE(h.edge_cut, edge_cut(g, h.owner)) << "each cut edge weighs at least 1";
+}
+
+TEST(Partition, MetisContractsEmptySpaceAndStillBalances) {
+  // A hopper early in its fill: the bed in the bottom 8 of 48 cell layers. Cells more than one
+  // cell away from every particle become one vertex per 4^3 block; the bed's cells and their
+  // neighbours stay single vertices.
+  const CellGrid g = unit_grid(16, 16, 48);
+  const ConeLoad load = cone_load(g, 8);
+  const auto n = static_cast<std::size_t>(g.n_cells());
+  std::set<CellIndex> near_bed;
+  std::set<std::array<int, 3>> far_blocks;
+  for (CellIndex c = 0; c < g.n_cells(); ++c) {
+    const auto x = g.coords_of(c);
+    bool near = false;
+    for (CellIndex d = 0; d < g.n_cells(); ++d) {
+      const auto y = g.coords_of(d);
+      if (load.particles[static_cast<std::size_t>(d)] > 0 && std::abs(x[0] - y[0]) <= 1 &&
+          std::abs(x[1] - y[1]) <= 1 && std::abs(x[2] - y[2]) <= 1)
+        near = true;
+    }
+    if (near)
+      near_bed.insert(c);
+    else
+      far_blocks.insert({x[0] / 4, x[1] / 4, x[2] / 4});
+  }
+  for (int parts : {2, 4, 8}) {
+    const MetisResult r = metis_partition(g, load.weight, &load.particles, parts, 1.03, 42);
+    ASSERT_TRUE(r.ok) << r.note;
+    ASSERT_TRUE(all_in_range(r.owner, n, parts));
+    EXPECT_EQ(r.graph_vertices, static_cast<std::int64_t>(near_bed.size() + far_blocks.size()));
+    EXPECT_LT(r.graph_vertices, static_cast<std::int64_t>(n) / 4);
+    EXPECT_LE(imbalance(part_loads(r.owner, load.weight, parts)), 1.05) << parts << " parts";
+    // The far cells of one block share one part.
+    std::map<std::array<int, 3>, std::set<int>> block_parts;
+    for (CellIndex c = 0; c < g.n_cells(); ++c) {
+      if (near_bed.count(c)) continue;
+      const auto x = g.coords_of(c);
+      block_parts[{x[0] / 4, x[1] / 4, x[2] / 4}].insert(r.owner[static_cast<std::size_t>(c)]);
+    }
+    for (const auto& [block, in] : block_parts) EXPECT_EQ(in.size(), 1u);
+    MetisOptions whole;
+    whole.seed = 42;
+    whole.coarsen_block = 0;
+    const MetisResult w = metis_partition(g, load.weight, &load.particles, parts, 1.03, whole);
+    ASSERT_TRUE(w.ok) << w.note;
+    EXPECT_EQ(w.graph_vertices, static_cast<std::int64_t>(n));
+    EXPECT_LE(imbalance(part_loads(w.owner, load.weight, parts)), 1.05);
+  }
 }
 
 TEST(Partition, MetisOnePartIsTrivial) {

@@ -39,6 +39,9 @@ struct Figures {
   std::int64_t owned_max = 0, owned_min = 0, ghosts_max = 0;
   double ghosts_mean = 0;
   double phase_ns[static_cast<int>(Phase::Count)] = {};
+  // The balancer's work model fitted to this profile (balancer.hpp): ns per particle-step of
+  // the per-particle phases, ns per contact end of the contact phases.
+  double model_particle_ns = 0, model_contact_ns = 0;
 };
 
 double seconds(const double* phase, std::initializer_list<Phase> ps) {
@@ -86,6 +89,11 @@ Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& befo
   f.rebuilds_per_1000 = steps > 0 ? 1000.0 * static_cast<double>(updates) / steps : 0.0;
   const double rebuild_s = seconds(phase, {Phase::Migrate, Phase::GhostBuild, Phase::Lists});
   const double force_s = seconds(phase, {Phase::PairForces, Phase::WallForces, Phase::Gather});
+  const double contact_ends = static_cast<double>(2 * g.pair_contacts + g.wall_contacts) / n;
+  f.model_particle_ns = seconds(phase, {Phase::Feed, Phase::Integrate, Phase::Neighbor,
+                                        Phase::Migrate, Phase::GhostBuild, Phase::Lists}) *
+                        1e9 / ps;
+  if (contact_ends > 0) f.model_contact_ns = force_s * 1e9 / ps / contact_ends;
   if (updates > 0 && force_s > 0)
     f.rebuild_cost_force_passes = (rebuild_s / static_cast<double>(updates)) /
                                   (force_s / static_cast<double>(std::max<std::int64_t>(steps, 1)));
@@ -117,6 +125,9 @@ void print(const Figures& f) {
   std::printf("rebuild cost                   %10.2f   force passes per rebuild "
               "((migrate+ghost build+lists) / (pair+wall+gather))\n",
               f.rebuild_cost_force_passes);
+  std::printf("work model                     %10.1f   ns per particle + %.1f ns per contact end "
+              "(the balancer's b and c fitted to this profile; 1 rank is the calibration)\n",
+              f.model_particle_ns, f.model_contact_ns);
   std::printf("phase profile (max over ranks, ns per particle-step):\n");
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
     std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)), f.phase_ns[k]);
@@ -134,6 +145,8 @@ std::string json(const Figures& f) {
     << ", \"rebuilds_per_1000_steps\": " << json_number(f.rebuilds_per_1000)
     << ", \"rebuild_cost_force_passes\": " << json_number(f.rebuild_cost_force_passes)
     << ", \"bytes_per_particle\": " << json_number(f.bytes_per_particle)
+    << ", \"work_model_particle_ns\": " << json_number(f.model_particle_ns)
+    << ", \"work_model_contact_end_ns\": " << json_number(f.model_contact_ns)
     << ", \"pair_contacts\": " << f.pair_contacts << ", \"wall_contacts\": " << f.wall_contacts
     << ", \"contacts_per_particle\": "
     << json_number(static_cast<double>(f.pair_contacts + f.wall_contacts) /

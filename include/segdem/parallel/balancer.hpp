@@ -20,15 +20,17 @@
 namespace segdem {
 
 // Work of one cell per step, in ns: a + b * particles + c * contacts (a contact counted at each
-// particle end, walls included). Calibrated from the phase profile of segdem-bench on the settled
-// 30k bed (decks/bench-bed-settled.toml, 1 rank, this 2-core VM): integrate, rebuild decision,
-// migrate and lists ~60 ns per particle-step; pair pass, wall pass and gather ~370 ns per
-// particle-step over 4.5 contact ends per particle, ~70 ns each (ns figures are what the cost
-// test compares with the seconds a rebalance takes).
+// particle end, walls included). Calibrated from segdem-bench's phase profile of the stream scene
+// (decks/bench-stream.toml, 1 rank, this 2-core VM, 2026-12-24; segdem-bench prints the same fit
+// for any deck as "work model"): the per-particle phases (feed, integrate, rebuild decision,
+// migrate, lists) 11.6 ns per particle-step, the contact phases (pair pass, walls, gather)
+// 90.3 ns over 4.28 contact ends per particle, 21.1 ns each; the settled bed gives 7.7 and 20.2.
+// A cell costs only at full rebuilds (binning), well under a nanosecond per step: a counts empty
+// space a little. The ns are what the gain test compares with the seconds a rebalance takes.
 struct WorkModel {
-  double per_cell = 1.0;
-  double per_particle = 60.0;
-  double per_contact = 70.0;
+  double per_cell = 0.05;
+  double per_particle = 12.0;
+  double per_contact = 21.0;
 };
 
 // One measurement: the modelled work of every rank (ns per step) and its max/mean.

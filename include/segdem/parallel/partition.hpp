@@ -48,10 +48,11 @@ std::vector<int> sfc_partition(const CellGrid& grid, const std::vector<double>& 
 
 struct MetisResult {
   bool ok = false;
-  std::vector<int> owner;    // valid (every cell in [0, n_parts)) whenever ok
-  std::int64_t edge_cut = 0; // METIS objval: cut edges, weighted by the edge weights if given
-  int empty_parts = 0;       // parts METIS left without a cell (possible when work is scarce)
-  std::string note;          // why not ok, or what is worth knowing (empty parts, trivial case)
+  std::vector<int> owner;          // valid (every cell in [0, n_parts)) whenever ok
+  std::int64_t edge_cut = 0;       // METIS objval: cut edges, weighted by the edge weights if given
+  int empty_parts = 0;             // parts METIS left without a cell (possible when work is scarce)
+  std::int64_t graph_vertices = 0; // vertices of the graph METIS partitioned (after coarsening)
+  std::string note; // why not ok, or what is worth knowing (empty parts, trivial case)
 };
 
 // Tuning of the METIS call. The defaults are the production choice; they are exposed so a test
@@ -62,19 +63,25 @@ struct MetisOptions {
   int niter = 10;      // METIS_OPTION_NITER: refinement iterations
   bool contig = true;  // METIS_OPTION_CONTIG: each part one connected blob of cells
   bool minconn = true; // METIS_OPTION_MINCONN: fewer neighbouring parts, fewer messages
+  // With particle counts (halo_weight) given: cells more than one cell away from every particle
+  // are contracted into one vertex per block of coarsen_block^3 cells (< 2: none). On a hopper
+  // filling from the bottom most of the grid is such empty space, and METIS's time grows with
+  // the vertices.
+  int coarsen_block = 4;
 };
 
 // METIS_PartGraphKway on the graph of ALL cells (empty ones too, so the graph is connected and
-// CONTIG is honoured), edges to the 26 neighbours (the halo reaches across faces, edges and
-// corners). Vertex weights max(1, llround(w*scale)), scale chosen so their sum stays below 2^30
-// (Debian's METIS has 32-bit idx_t). Edge weights: 1, or, if halo_weight (per cell, e.g. particles)
-// is given, 1 + llround((h_i + h_j)*scale'): cutting edge i-j sends i's particles one way and j's
-// the other. ubvec is the allowed max/mean load (e.g. 1.03). Never throws on a METIS failure:
-// ok = false and note names the return code. n_parts == 1 is answered without calling METIS.
-// Cost: seconds, not milliseconds, on hopper grids. The paper cone's 40x40x66 grid at t = 0.5 s
-// (4,000 particles), 64 parts, CPU time: 1.6 s with halo_weight and ncuts 1, 5 s with ncuts 4;
-// with unit edge weights 12 s and 45 s and a worse map (CONTIG over a mostly empty grid). So
-// pass halo_weight, and consider ncuts = 1 when rebalancing often.
+// CONTIG is honoured; far from the particles contracted in blocks, see coarsen_block), edges to
+// the 26 neighbours (the halo reaches across faces, edges and corners). Vertex weights max(1,
+// llround(w*scale)), scale chosen so their sum stays below 2^30 (Debian's METIS has 32-bit idx_t).
+// Edge weights: 1, or, if halo_weight (per cell, e.g. particles) is given, 1 + llround((h_i +
+// h_j)*scale'): cutting edge i-j sends i's particles one way and j's the other. ubvec is the
+// allowed max/mean load (e.g. 1.03). Never throws on a METIS failure: ok = false and note names the
+// return code. n_parts == 1 is answered without calling METIS. Cost: seconds, not milliseconds, on
+// hopper grids. The paper cone's 40x40x66 grid at t = 0.5 s (4,000 particles), 64 parts, CPU
+// time: 1.6 s with halo_weight and ncuts 1, 5 s with ncuts 4; with unit edge weights 12 s and 45 s
+// and a worse map (CONTIG over a mostly empty grid). So pass halo_weight, and consider ncuts = 1
+// when rebalancing often.
 MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& weight,
                             const std::vector<double>* halo_weight, int n_parts, double ubvec,
                             int seed);
