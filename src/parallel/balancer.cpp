@@ -59,6 +59,16 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
                                                   RebalanceEvent& event) {
   event = RebalanceEvent{};
   event.step = -1;
+  // Wall seconds per step since the last check, on this rank's clock (rank 0's decides): what a
+  // step really costs on this machine, oversubscribed or not, in the units the cost is in.
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds_per_step =
+      last_check_step_ >= 0 && sample.step > last_check_step_
+          ? std::chrono::duration<double>(now - last_check_time_).count() /
+                static_cast<double>(sample.step - last_check_step_)
+          : -1.0;
+  last_check_step_ = sample.step;
+  last_check_time_ = now;
   // Every rank holds the same sample (all-gathered), so every rank takes the same branch here.
   if (spec_.method == BalanceMethod::Static || comm.size() == 1) return std::nullopt;
   if (sample.imbalance <= spec_.threshold) return std::nullopt;
@@ -114,13 +124,18 @@ std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomp
     // The gain: the slowest rank's work per step falls from max_before to max_after for as long
     // as the current map has lasted (a map that served long will likely serve long again; right
     // after a change only min_interval counts, so a marginal gain cannot make it thrash). The
-    // cost: the last rebalance's measured seconds, or before the first one the partitioning just
-    // done plus a rebuild, which costs ~8 force passes of the mean rank.
+    // step time follows the slowest rank, so the measured seconds per step fall by the fraction
+    // (max_before - max_after) / max_before (before the first measured interval: the model's ns).
+    // The cost: the last rebalance's measured seconds, or before the first one the partitioning
+    // just done plus a rebuild, which costs ~8 force passes of the mean rank.
     const double max_before = *std::max_element(sample.rank_work.begin(), sample.rank_work.end());
     const double max_after = *std::max_element(loads.begin(), loads.end());
     const double mean = std::accumulate(loads.begin(), loads.end(), 0.0) / n;
     const std::int64_t horizon = std::max(spec_.min_interval, sample.step - last_change_step_);
-    const double gain = (max_before - max_after) * 1e-9 * static_cast<double>(horizon);
+    const double step_seconds =
+        seconds_per_step > 0 && max_before > 0 ? seconds_per_step : max_before * 1e-9;
+    const double saved = max_before > 0 ? (max_before - max_after) / max_before : 0.0;
+    const double gain = saved * step_seconds * static_cast<double>(horizon);
     const double cost = last_cost_seconds_ >= 0
                             ? last_cost_seconds_
                             : event.seconds_graph + event.seconds_partition + 8 * mean * 1e-9;

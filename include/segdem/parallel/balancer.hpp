@@ -12,6 +12,7 @@
 #include "segdem/particles.hpp"
 #include "segdem/scene.hpp"
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -82,6 +83,8 @@ private:
   std::int64_t last_attempt_step_ = -1;
   std::int64_t last_change_step_ = 0; // when the current map was installed (0: the start)
   double last_cost_seconds_ = -1;     // < 0: none measured yet
+  std::int64_t last_check_step_ = -1; // the step and time of the last propose(), for the
+  std::chrono::steady_clock::time_point last_check_time_{}; // measured seconds per step
 };
 
 } // namespace segdem
