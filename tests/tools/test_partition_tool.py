@@ -196,6 +196,21 @@ j3 = os.path.join(work, "p_init.json")
 run([tool, init_deck, "--ranks", ",".join(map(str, RANKS)), "--json", j3] + model_args)
 same_rows(j3, "deck with [init] from")
 
+# --- scaling_table.py --best: the best balancing map per rank count --------------------------
+table_py = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools",
+                        "partition", "scaling_table.py")
+best = subprocess.run([sys.executable, table_py, "--best", f"tiny bed={out_json}"],
+                      capture_output=True, text=True)
+check(best.returncode == 0, f"scaling_table.py --best: rc {best.returncode}, {best.stderr!r}")
+row = [l for l in best.stdout.splitlines() if l.startswith("| tiny bed (")]
+check(len(row) == 1, f"scaling_table.py --best: one row expected, got {best.stdout!r}")
+if row:
+    got = [c.strip().split(" ")[0] for c in row[0].strip("|").split("|")[1:]]
+    for n, text in zip(sorted({r["ranks"] for r in d["rows"]}), got):
+        want = max(r["efficiency"] for r in d["rows"]
+                   if r["ranks"] == n and r["method"] in ("sfc", "metis-halo") and r["ok"])
+        check(text == f"{want:.2f}", f"--best at {n} ranks: {text}, expected {want:.2f}")
+
 # --- bad input ---------------------------------------------------------------------------------
 missing = os.path.join(work, "no_such_state.h5")
 p = run([tool, missing], expect_rc=2)

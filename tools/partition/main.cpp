@@ -23,15 +23,15 @@ using namespace segdem::partition_tool;
 namespace {
 
 // Defaults of the cost model (docs/scaling.md, "Cost model", has the runs and the arithmetic).
-// Measured: segdem-bench on decks/bench-bed-settled.toml (30,000 settled particles, 2.17
-// touching pairs per particle), 1 rank, phase profile scaled to CPU time (the shared 2-core VM
-// gave the run 48 % of a core): pair forces + gather per touching pair; integrate, rebuild
-// check, migrate, lists and wall forces per particle. Estimated, not measured (the contended
-// 2-rank runs were dominated by waiting): a ghost refresh costs about two integrate updates; a
-// message costs a typical MPI latency; a cell costs its share of the cell-list rebuild.
+// Measured 2026-12-24 with segdem-bench on one core of the quiet 2-core VM: the stream scene
+// (decks/bench-stream.toml, 30,514 particles, 2.06 touching pairs per particle) and the settled
+// bed agree: pair forces + gather 39 ns per touching pair; integrate, rebuild check, lists, feed
+// and wall forces 17-21 ns per particle. A ghost: the stream's 2-rank halo refresh, 23 ns per
+// ghost received (waiting for the partner included). Estimated, not measured: a message costs
+// a typical MPI latency; a cell costs its share of the cell-list rebuild.
 constexpr double kCellNs = 0.05;
-constexpr double kParticleNs = 55.0;
-constexpr double kContactNs = 152.0;
+constexpr double kParticleNs = 20.0;
+constexpr double kContactNs = 39.0;
 constexpr double kGhostNs = 20.0;
 constexpr double kMessageNs = 2000.0;
 
