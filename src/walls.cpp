@@ -21,9 +21,17 @@ std::optional<WallContact> plane_contact(const PlaneWall& w, const Vec3& x, doub
   const Vec3 rel = x - w.point;
   const double s = rel.dot(w.normal); // signed distance, > 0 on the particle side
   if (s >= r || s <= -r) return std::nullopt;
-  const double rho = (rel - s * w.normal).norm();
-  if (rho < w.inner_radius || rho > w.outer_radius) return std::nullopt;
-  return WallContact{-w.normal, r - s};
+  const Vec3 in_plane = rel - s * w.normal;
+  const double rho = in_plane.norm();
+  if (rho >= w.inner_radius && rho <= w.outer_radius) return WallContact{-w.normal, r - s};
+  // Beyond an edge of the annulus: the contact is with the rim, the nearest edge circle (it
+  // meets the face contact continuously where the centre's projection crosses the edge).
+  const double edge = rho < w.inner_radius ? w.inner_radius : w.outer_radius;
+  const Vec3 e_r = rho > 0 ? Vec3(in_plane / rho) : any_perpendicular(w.normal);
+  const Vec3 d = (w.point + edge * e_r) - x;
+  const double dist = d.norm();
+  if (dist >= r || dist == 0) return std::nullopt;
+  return WallContact{d / dist, r - dist};
 }
 
 // A surface of revolution given by one straight meridian segment from (r0, 0) to (r1, h) in

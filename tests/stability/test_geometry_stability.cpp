@@ -36,11 +36,10 @@
 //          (speed, spin, net force and creep bounds, as H5). Gravity is tilted 10 degrees toward
 //          the wall to stand for the lateral push of the bed: with plumb gravity a lone sphere
 //          on the plate is pushed off the 57-degree face and rests on the plate alone.
-//      Not covered: the edge of a plane's annulus (inner/outer radius). plane_contact drops the
-//      contact when the centre's projection leaves the annulus, without an edge contact, so a
-//      sphere rolling off the disc loses its whole weight in one step (measured 0.997 m g at
-//      dt = 1e-5 s; a jump cannot shrink with dt). In the hopper the plate's edge lies under the
-//      cone, out of reach; a ring-shaped outlet would expose it.
+//      (c) the same over the inner edge of a plane annulus (a ring-shaped outlet): a sphere rolls
+//          down a plate tilted 10 degrees into its 5 mm hole, face -> edge circle -> free. (Until
+//          2026-12-24 a plane had no edge contact: the sphere lost its whole weight in one step,
+//          0.997 m g, at any dt.)
 // Each test prints what it measured (the worst case), so the bounds come from here.
 #include "physics_helpers.hpp"
 #include "segdem/simulation.hpp"
@@ -425,6 +424,50 @@ RimCrossing cross_rim(int sp, double dt) {
   return o;
 }
 
+// Species sp on a horizontal annulus (hole of radius 5 mm around the origin), gravity tilted
+// 10 degrees toward the hole, starting at rest 0.3 mm (foot to edge) out from the edge at its
+// static overlap. The same sampling as cross_rim; the rim is reached when the foot (the
+// centre's projection) passes the edge.
+RimCrossing cross_annulus_edge(int sp, double dt) {
+  constexpr double kHole = 5e-3;
+  const double r = phys::radius(sp), m = phys::mass(sp);
+  const double tilt = 10 / kDeg;
+  const Vec3 g = phys::kG0 * Vec3(-std::sin(tilt), 0, -std::cos(tilt));
+  PlaneWall ring;
+  ring.normal = Vec3::UnitZ();
+  ring.inner_radius = kHole;
+  Scene s = hopper_scene(dt, g, {{"ring", ring}});
+  const double overlap = phys::static_overlap(sp, m * phys::kG0 * std::cos(tilt));
+  s.particles = {scenes::particle(sp, Vec3(kHole + 0.3e-3, 0, r - overlap))};
+  Simulation sim(s, Comm());
+  RimCrossing o;
+  Vec3 f_prev = Vec3::Zero();
+  bool touching_before = true;
+  const auto max_steps = static_cast<std::int64_t>(0.1 / dt);
+  for (std::int64_t k = 0; k < max_steps; ++k) {
+    sim.step();
+    const Particles& p = sim.particles();
+    const Vec3 f_wall = p.f[0] - m * g;
+    if (o.t_rim < 0 && std::hypot(p.x[0].x(), p.x[0].y()) <= kHole) {
+      o.t_rim = sim.time();
+      o.v_rim = p.v[0].norm();
+      o.f_face = f_prev.norm() / (m * phys::kG0);
+    }
+    if (o.t_off < 0 && touching_before && p.contacts[0] == 0) o.t_off = sim.time();
+    if (k > 0 && sim.time() > 3e-3) {
+      const double j = (f_wall - f_prev).norm() / (m * phys::kG0);
+      if (j > o.jump) {
+        o.jump = j;
+        o.jump_t = sim.time();
+      }
+    }
+    touching_before = p.contacts[0] > 0;
+    f_prev = f_wall;
+    if (o.t_off > 0 && sim.time() > o.t_off + 1e-3) break;
+  }
+  return o;
+}
+
 struct CornerRest {
   double speed = 0, spin = 0, force_ratio = 0, creep = 0;
   int contacts_min = 99, contacts_max = 0;
@@ -560,6 +603,34 @@ TEST(StabilityH8, WallForceIsContinuousOverTheOutletRim) {
     }
     const double shrink = jump[1] / jump[2];
     std::printf("H8a species %d: largest step change %.3e m g at the paper's step (bound %.0e); "
+                "4x smaller step: %.2fx smaller change (bound > %.1f)\n",
+                sp, jump[0], bound[sp], shrink, kShrink);
+    EXPECT_LT(jump[0], bound[sp]) << "species " << sp;
+    EXPECT_GT(shrink, kShrink) << "species " << sp << ": a jump does not shrink with dt";
+  }
+}
+
+TEST(StabilityH8, WallForceIsContinuousOverTheEdgeOfAnAnnulus) {
+  // Measured at the paper's step: 7.10e-3 m g (small) and 2.57e-3 m g (large); the change shrinks
+  // 4.03x and 4.00x from dt = 1e-5 s to 2.5e-6 s. Without the edge contact: ~1 m g, no shrink.
+  const double bound[2] = {1e-2, 4e-3};
+  constexpr double kShrink = 3.5;
+  for (int sp : {0, 1}) {
+    double jump[3] = {0, 0, 0};
+    const double dts[3] = {kPaperDt, kDeckDt, kDeckDt / 4};
+    for (int k = 0; k < 3; ++k) {
+      const RimCrossing c = cross_annulus_edge(sp, dts[k]);
+      jump[k] = c.jump;
+      std::printf("H8c species %d, dt = %.2e s: edge reached at %.3f ms at %.3f m/s (face force "
+                  "%.3f m g), left at %.3f ms; largest step change of the wall force %.3e m g at "
+                  "%.3f ms\n",
+                  sp, dts[k], c.t_rim * 1e3, c.v_rim, c.f_face, c.t_off * 1e3, c.jump,
+                  c.jump_t * 1e3);
+      EXPECT_GT(c.t_rim, 0) << "the sphere must reach the edge";
+      EXPECT_GT(c.t_off, c.t_rim) << "and roll over it before it leaves";
+    }
+    const double shrink = jump[1] / jump[2];
+    std::printf("H8c species %d: largest step change %.3e m g at the paper's step (bound %.0e); "
                 "4x smaller step: %.2fx smaller change (bound > %.1f)\n",
                 sp, jump[0], bound[sp], shrink, kShrink);
     EXPECT_LT(jump[0], bound[sp]) << "species " << sp;

@@ -60,6 +60,21 @@ TEST(WallGeometry, PlaneAnnulusBounds) {
                  "ring, inside the annulus");
   EXPECT_FALSE(wall_contact(w, Vec3(0.005, 0, 0.5 * kR), kR).has_value()) << "in the hole";
   EXPECT_FALSE(wall_contact(w, Vec3(0, 0.06, 0.5 * kR), kR).has_value()) << "beyond the disc";
+  // Past an edge, the contact is with the edge circle: distance and normal to the nearest rim
+  // point, and the same contact as the face's where the projection is on the edge.
+  const Vec3 in_hole(0.01 - 0.3 * kR, 0, 0.5 * kR);
+  const Vec3 to_inner = Vec3(0.01, 0, 0) - in_hole;
+  expect_contact(wall_contact(w, in_hole, kR), to_inner.normalized(), kR - to_inner.norm(),
+                 "ring, over the hole next to the inner rim");
+  const Vec3 outside(0, 0.05 + 0.4 * kR, -0.2 * kR); // below the plane, beside the outer rim
+  const Vec3 to_outer = Vec3(0, 0.05, 0) - outside;
+  expect_contact(wall_contact(w, outside, kR), to_outer.normalized(), kR - to_outer.norm(),
+                 "ring, beside the outer rim");
+  expect_contact(wall_contact(w, Vec3(0.05, 0, 0.5 * kR), kR), -Vec3::UnitZ(), 0.5 * kR,
+                 "ring, projection on the outer edge");
+  expect_contact(wall_contact(w, Vec3(0.05 * (1 + 1e-12), 0, 0.5 * kR), kR), -Vec3::UnitZ(),
+                 0.5 * kR, "ring, projection just past the outer edge");
+  EXPECT_FALSE(wall_contact(w, Vec3(0.01 - 1.01 * kR, 0, 0), kR).has_value()) << "clear of the rim";
 }
 
 // --- cylinder ----------------------------------------------------------------------------------
