@@ -8,6 +8,7 @@
 #include "segdem/scene.hpp"
 #include "test_scenes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -76,6 +77,66 @@ inline double hertz_delta_max(double ms, double rs, double v) {
 inline double hertz_contact_time(double ms, double rs, double v) {
   return 2.94328 * hertz_delta_max(ms, rs, v) / v;
 }
+// Damped head-on impact of physics.md 1.3 in its scale-free form: with delta = delta_0 x,
+// t = (delta_0 / v) tau, delta_0 = (m* v^2 / K)^(2/5),
+//   x'' = -x^1.5 - z x^0.25 x',  z = c_n sqrt(3 C / 4),  x(0) = 0, x'(0) = 1,
+// optionally with the total force x^1.5 + z x^0.25 x' clamped at >= 0. Integrated here by RK4
+// (step h in tau; the contact lasts tau ~ 3.2-3.8), independently of the engine. Gives the
+// restitution e = -x'(tau_c), the duration tau_c and the peak x_max. Unclamped, e has the closed
+// form below; the clamped e, tau_c and x_max are printed in physics.md only to 3-4 digits (0.4231,
+// 3.678, 3.767, 0.709), which is coarser than what the engine achieves, so the tests use this.
+struct ScaledImpact {
+  double e = 0, tau_c = 0, x_max = 0;
+};
+inline ScaledImpact scaled_impact(double cn, int root, bool clamp, double h = 2e-5) {
+  const double z = cn * std::sqrt(0.75 * root);
+  auto accel = [&](double x, double u) {
+    const double xp = x > 0 ? x : 0.0;
+    double f = xp * std::sqrt(xp) + z * std::sqrt(std::sqrt(xp)) * u;
+    if (clamp && f < 0) f = 0;
+    return -f;
+  };
+  double x = 0, u = 1, tau = 0;
+  ScaledImpact r;
+  for (long k = 0; k < 100000000; ++k) {
+    const double k1x = u, k1u = accel(x, u);
+    const double k2x = u + 0.5 * h * k1u, k2u = accel(x + 0.5 * h * k1x, u + 0.5 * h * k1u);
+    const double k3x = u + 0.5 * h * k2u, k3u = accel(x + 0.5 * h * k2x, u + 0.5 * h * k2u);
+    const double k4x = u + h * k3u, k4u = accel(x + h * k3x, u + h * k3u);
+    const double xn = x + h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double un = u + h / 6.0 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    if (xn <= 0 && tau > 0) { // exit: interpolate the zero crossing (x is nearly linear here)
+      const double s = x / (x - xn);
+      r.tau_c = tau + s * h;
+      r.e = -(u + s * (un - u));
+      return r;
+    }
+    x = xn;
+    u = un;
+    tau += h;
+    r.x_max = std::max(r.x_max, x);
+  }
+  throw std::runtime_error("scaled_impact: no exit");
+}
+// delta_0 = (m* v^2 / K)^(2/5), the length scale of scaled_impact.
+inline double impact_length(double ms, double rs, double v) {
+  return std::pow(ms * v * v / hertz_k(rs), 0.4);
+}
+// Closed form of physics.md 1.3 (no clamp): e = exp(-pi zeta / sqrt(1 - zeta^2)),
+// zeta = c_n sqrt(3 C / 20).
+inline double restitution_closed_form(double cn, int root) {
+  const double zeta = cn * std::sqrt(3.0 * root / 20.0);
+  return zeta >= 1 ? 0.0 : std::exp(-kPiD * zeta / std::sqrt(1.0 - zeta * zeta));
+}
+
+// Peak of a sampled curve refined by the parabola through the largest sample and its two
+// neighbours (removes the O(dt^2) sampling error of taking the largest sample).
+inline double parabolic_peak(double before, double peak, double after) {
+  const double curv = before - 2.0 * peak + after;
+  if (curv >= 0) return peak;
+  return peak - (after - before) * (after - before) / (8.0 * curv);
+}
+
 // Static overlap of a sphere pressed on a same-material wall by a normal load F.
 inline double static_overlap(int species, double load) {
   return std::pow(load / hertz_k(radius(species)), 2.0 / 3.0);
