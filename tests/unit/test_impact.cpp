@@ -5,13 +5,17 @@
 // Step: dt = t_c / 100 of the case being run (physics.md 3: dt <= t_c/50). The contact time is
 // taken from the interpolated zero crossings of the overlap (free flight on both sides is linear
 // in t), so the step does not quantise it; t_c/100 keeps the velocity-Verlet energy error of the
-// contact (~(omega dt)^2/8) a few 1e-4, below the 1e-3 assertion.
+// contact (~(omega dt)^2/8) at 1.5e-4. Every impact is run at four contact phases.
 #include "physics_helpers.hpp"
 #include "segdem/simulation.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <iterator>
 #include <string>
+#include <vector>
 
 using namespace segdem;
 
@@ -57,10 +61,13 @@ struct ImpactResult {
 
 // Options of one run: `swap` lists the two particles in the opposite order in scene.particles;
 // `mirror` reflects the whole set-up through the plane x = 0.
+// `phase`: the bodies start (3 + phase) v dt apart, so first contact falls `phase` of a step after
+// the end of step 3 (0: the first contact step lands exactly when they touch).
 struct RunOptions {
   double dt = 0;
   bool swap = false;
   bool mirror = false;
+  double phase = 0;
 };
 
 Scene undamped_scene(double dt) {
@@ -75,7 +82,7 @@ ImpactResult run_impact(const ImpactCase& c, const RunOptions& o) {
   const double dt = o.dt;
   Scene s = undamped_scene(dt);
   const double ra = phys::radius(c.a);
-  const double gap = 3.0 * c.v * dt; // contact starts within the first few steps
+  const double gap = (3.0 + o.phase) * c.v * dt; // contact starts within the first few steps
   const double rs = phys::r_star(c.a, c.b);
   const bool wall = c.b == kWall;
   const double sign = o.mirror ? -1.0 : 1.0;
@@ -126,6 +133,7 @@ ImpactResult run_impact(const ImpactCase& c, const RunOptions& o) {
   double t_start = -1, t_end = -1;
   const auto max_steps = static_cast<long>(4.0 * c.t_c / dt) + 20;
   long after_end = 0;
+  std::vector<double> d_in, f_in; // overlap and |force| during the contact
   for (long k = 0; k < max_steps && after_end < 5; ++k) {
     sim.step();
     const Particles& p = sim.particles();
@@ -134,9 +142,11 @@ ImpactResult run_impact(const ImpactCase& c, const RunOptions& o) {
     if (t_start < 0 && d > 0) t_start = t - dt * d / (d - prev);
     if (t_start >= 0 && t_end < 0 && d <= 0) t_end = t - dt * d / (d - prev);
     if (t_end >= 0) ++after_end;
-    r.delta_max = std::max(r.delta_max, d);
     const std::size_t i = phys::find_id(p, id_of[0]);
-    r.f_max = std::max(r.f_max, p.f[i].norm());
+    if (t_start >= 0 && t_end < 0) {
+      d_in.push_back(d);
+      f_in.push_back(p.f[i].norm());
+    }
     r.energy_error = std::max(r.energy_error, std::abs(energy(p) - e0) / e0);
     if (!wall) {
       const std::size_t j = phys::find_id(p, id_of[1]);
@@ -150,6 +160,15 @@ ImpactResult run_impact(const ImpactCase& c, const RunOptions& o) {
     prev = d;
   }
   r.t_c = t_end - t_start;
+  // Peaks: the largest sample refined by the parabola through it and its neighbours (removes the
+  // O(dt^2) sampling error, which would otherwise depend on the contact phase).
+  auto peak = [](const std::vector<double>& y) {
+    const auto k = std::max_element(y.begin(), y.end()) - y.begin();
+    if (k == 0 || k + 1 >= static_cast<long>(y.size())) return y[k];
+    return phys::parabolic_peak(y[k - 1], y[k], y[k + 1]);
+  };
+  r.delta_max = peak(d_in);
+  r.f_max = peak(f_in);
   const Particles& p = sim.particles();
   const std::size_t i = phys::find_id(p, id_of[0]);
   if (wall) {
@@ -167,56 +186,114 @@ ImpactResult run_impact(const ImpactCase& c, const RunOptions& o) {
   return r;
 }
 
-// delta_max, F_max and t_c within 1 % of physics.md 3(a); e = 1 +- 1e-3; E_kin + U_n
-// conserved to 1e-3 through the contact. (One test over the 15 rows: each ctest case costs a
-// process start with MPI initialisation, far more than the 15 impacts.)
+const double kPhases[] = {0.0, 0.25, 0.5, 0.75};
+
+// Printed digits of the physics.md 3(a) table: delta_max in um with two decimals, F_max to three
+// significant digits, t_c to four.
+bool near_printed_sig(double exact, double printed, int digits) {
+  const double unit = std::pow(10.0, std::floor(std::log10(std::abs(printed))) - (digits - 1));
+  return std::abs(exact - printed) <= 0.5 * unit * (1 + 1e-9);
+}
+
+// delta_max, F_max and t_c against the closed forms of physics.md 2 (delta_max =
+// (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), F_max = K delta_max^1.5, t_c = 2.94328 delta_max / v), and
+// those against the printed table; e = 1 and E_kin + U_n conserved through the contact; for every
+// row at contact phases 0, 1/4, 1/2, 3/4 of a step, at dt = t_c / 100. (One test over the rows:
+// each ctest case costs a process start with MPI initialisation, far more than the impacts.)
+// Measured worst over rows and phases (printed; the same for every row, as dt / t_c is): relative
+// errors delta_max 4.9e-5, F_max 7.3e-5, t_c 5.4e-5, |e - 1| 7.5e-6, energy 1.55e-4 (pairs of
+// equal masses and walls; 3.5e-5 for L-S). Bounds about 1.5x those. (Before the phase sweep:
+// 1 % against the table and 1e-3 for e and energy, at phase 0 only.)
 TEST(HertzImpact, MatchesHertzTableAndConservesEnergy) {
+  const double b_delta = 7.5e-5, b_force = 1.1e-4, b_tc = 8e-5, b_e = 1.2e-5, b_energy = 2.5e-4;
+  double w_delta = 0, w_force = 0, w_tc = 0, w_e = 0, w_energy = 0;
   for (const ImpactCase& c : kTable) {
     SCOPED_TRACE(c.name);
-    const ImpactResult r = run_impact(c, RunOptions{c.t_c / 100.0});
-    EXPECT_NEAR(r.delta_max, c.delta_max, 0.01 * c.delta_max) << "peak overlap, m";
-    EXPECT_NEAR(r.f_max, c.f_max, 0.01 * c.f_max) << "peak force, N";
-    EXPECT_NEAR(r.t_c, c.t_c, 0.01 * c.t_c) << "contact time, s";
-    EXPECT_NEAR(r.e, 1.0, 1e-3) << "restitution of an undamped impact";
-    EXPECT_LE(r.energy_error, 1e-3) << "E_kin + U_n drift through the contact";
-    std::printf("%-10s delta_max %.5g (%.5g)  F_max %.5g (%.5g)  t_c %.5g (%.5g)  |e-1| %.2g  "
-                "dE/E %.2g\n",
-                c.name, r.delta_max, c.delta_max, r.f_max, c.f_max, r.t_c, c.t_c, std::abs(r.e - 1),
-                r.energy_error);
-    // The table itself against the closed forms of physics.md 2 (catches a mistyped row).
     const double ms = phys::m_star(c.a, c.b), rs = phys::r_star(c.a, c.b);
-    EXPECT_NEAR(phys::hertz_delta_max(ms, rs, c.v), c.delta_max, 1e-3 * c.delta_max);
-    EXPECT_NEAR(phys::hertz_contact_time(ms, rs, c.v), c.t_c, 1e-3 * c.t_c);
+    const double delta = phys::hertz_delta_max(ms, rs, c.v);
+    const double force = phys::hertz_force(rs, delta);
+    const double tc = phys::hertz_contact_time(ms, rs, c.v);
+    // The table itself against the closed forms (catches a mistyped row).
+    EXPECT_NEAR(delta, c.delta_max, 0.005e-6 * (1 + 1e-9)) << "table delta_max";
+    EXPECT_TRUE(near_printed_sig(force, c.f_max, 3)) << "table F_max " << force;
+    EXPECT_TRUE(near_printed_sig(tc, c.t_c, 4)) << "table t_c " << tc;
+    for (double phase : kPhases) {
+      RunOptions o;
+      o.dt = c.t_c / 100.0;
+      o.phase = phase;
+      const ImpactResult r = run_impact(c, o);
+      const double ed = std::abs(r.delta_max / delta - 1), ef = std::abs(r.f_max / force - 1);
+      const double et = std::abs(r.t_c / tc - 1), ee = std::abs(r.e - 1);
+      EXPECT_LE(ed, b_delta) << "peak overlap, phase " << phase;
+      EXPECT_LE(ef, b_force) << "peak force, phase " << phase;
+      EXPECT_LE(et, b_tc) << "contact time, phase " << phase;
+      EXPECT_LE(ee, b_e) << "restitution of an undamped impact, phase " << phase;
+      EXPECT_LE(r.energy_error, b_energy)
+          << "E_kin + U_n drift through the contact, phase " << phase;
+      w_delta = std::max(w_delta, ed);
+      w_force = std::max(w_force, ef);
+      w_tc = std::max(w_tc, et);
+      w_e = std::max(w_e, ee);
+      w_energy = std::max(w_energy, r.energy_error);
+      std::printf("%-10s phase %.2f: delta_max %+.2e  F_max %+.2e  t_c %+.2e  |e-1| %.2g  "
+                  "dE/E %.2g\n",
+                  c.name, phase, r.delta_max / delta - 1, r.f_max / force - 1, r.t_c / tc - 1, ee,
+                  r.energy_error);
+    }
   }
+  std::printf("worst over rows and phases: delta_max %.2e, F_max %.2e, t_c %.2e, |e-1| %.2e, "
+              "dE/E %.2e\n",
+              w_delta, w_force, w_tc, w_e, w_energy);
 }
 
 // At the recommended production step (5e-6 s) velocity Verlet gives |e - 1| < 5e-4 for every
-// pair up to 3 m/s (physics.md 3(a)).
+// pair up to 3 m/s (physics.md 3(a)), at every contact phase. The error is second order in
+// dt / t_c and its sign and size depend on the phase; per-pair bounds, ~1.5x the worst phase
+// measured (SS 4.0e-4 at phase 0, LS 1.65e-4, LL 2.4e-5, SWall 2.4e-4, LWall 2.4e-5), but never
+// above physics.md's 5e-4 (SS: 1.25x).
 TEST(HertzImpact, RecommendedStepRestitutionAt3ms) {
   const ImpactCase cases[] = {{"SS_3", 0, 0, 3.0, 0, 0, 1.09e-4},
                               {"LS_3", 1, 0, 3.0, 0, 0, 1.30e-4},
                               {"LL_3", 1, 1, 3.0, 0, 0, 2.72e-4},
                               {"SWall_3", 0, kWall, 3.0, 0, 0, 1.25e-4},
                               {"LWall_3", 1, kWall, 3.0, 0, 0, 3.12e-4}};
-  for (const ImpactCase& c : cases) {
-    const ImpactResult r = run_impact(c, RunOptions{5e-6});
-    EXPECT_NEAR(r.e, 1.0, 5e-4) << c.name;
-    std::printf("%-8s dt = 5e-6: |e - 1| = %.2g\n", c.name, std::abs(r.e - 1));
+  const double bounds[] = {5e-4, 2.5e-4, 4e-5, 3.5e-4, 4e-5};
+  for (std::size_t n = 0; n < std::size(cases); ++n) {
+    const ImpactCase& c = cases[n];
+    const double bound = bounds[n];
+    double worst = 0;
+    for (double phase : kPhases) {
+      RunOptions o;
+      o.dt = 5e-6;
+      o.phase = phase;
+      const ImpactResult r = run_impact(c, o);
+      EXPECT_LE(std::abs(r.e - 1.0), bound) << c.name << ", phase " << phase;
+      worst = std::max(worst, std::abs(r.e - 1.0));
+      std::printf("%-8s dt = 5e-6, phase %.2f: e - 1 = %+.2e\n", c.name, phase, r.e - 1);
+    }
+    std::printf("%-8s dt = 5e-6: worst phase |e - 1| = %.2e\n", c.name, worst);
   }
 }
 
 // The force on j is the exact negation of the force on i at every step (bitwise, up to the sign
 // of zero), so the L-S pair conserves momentum exactly up to the round-off of the velocity
-// updates v += (dt/2m) f: each step changes P by at most 1e-15 of sum |m v|. (The accumulated
+// updates v += (dt/2m) f: each step changes P by at most 2 eps = 4.4e-16 of sum |m v| (measured
+// 2.16e-16 at every phase and speed; the bound was 1e-15). (The accumulated
 // drift over a contact is a random walk of such round-offs; it is printed, not asserted.)
 TEST(HertzImpact, LargeSmallMomentumExact) {
   for (int k = 0; k < 3; ++k) {
     const ImpactCase& c = kTable[6 + k];
-    const ImpactResult r = run_impact(c, RunOptions{c.t_c / 100.0});
-    EXPECT_TRUE(r.third_law_exact) << c.name;
-    EXPECT_LE(r.momentum_step_error, 1e-15) << c.name;
-    std::printf("%s: momentum change per step <= %.3g, accumulated <= %.3g (relative)\n", c.name,
-                r.momentum_step_error, r.momentum_drift);
+    for (double phase : kPhases) {
+      RunOptions o;
+      o.dt = c.t_c / 100.0;
+      o.phase = phase;
+      const ImpactResult r = run_impact(c, o);
+      EXPECT_TRUE(r.third_law_exact) << c.name << ", phase " << phase;
+      EXPECT_LE(r.momentum_step_error, 4.4e-16) << c.name << ", phase " << phase;
+      std::printf("%s phase %.2f: momentum change per step <= %.3g, accumulated <= %.3g "
+                  "(relative)\n",
+                  c.name, phase, r.momentum_step_error, r.momentum_drift);
+    }
   }
 }
 
