@@ -3,6 +3,7 @@
 #include "segdem/simulation.hpp"
 #include "test_scenes.hpp"
 
+#include <cstdio>
 #include <gtest/gtest.h>
 
 using namespace segdem;
@@ -24,7 +25,13 @@ TEST(SmokeImpact, UndampedHeadOnRebound) {
   }
   const auto& p = sim.particles();
   const int a = p.id[0] == 0 ? 0 : 1;
-  EXPECT_NEAR(p.v[a].x(), -v, 1e-3 * v);
-  EXPECT_NEAR(p.v[1 - a].x(), v, 1e-3 * v);
-  EXPECT_NEAR(max_overlap, 46.04e-6, 0.01 * 46.04e-6); // physics.md 3(a), S-S at 1 m/s
+  std::printf("rebound %.9f %.9f (|v| %.3g), peak overlap %.6e (table 46.04e-6)\n", p.v[a].x(),
+              p.v[1 - a].x(), v, max_overlap);
+  // Measured: rebound speed 3.7e-6 above v (relative), largest sampled overlap 4.60413e-5, 8.5e-6
+  // above the closed form 4.604087e-5 (dt = t_c / 135, contact phase 0). Bounds ~1.6x (were
+  // 1e-3 and 1 %). The overlap is compared with the table's 46.04 um, so its bound adds the
+  // table's rounding (half a unit of the last digit, 0.005 um = 1.1e-4).
+  EXPECT_NEAR(p.v[a].x(), -v, 6e-6 * v);
+  EXPECT_NEAR(p.v[1 - a].x(), v, 6e-6 * v);
+  EXPECT_NEAR(max_overlap, 46.04e-6, 0.005e-6 + 1.4e-5 * 46.04e-6); // physics.md 3(a), S-S 1 m/s
 }
