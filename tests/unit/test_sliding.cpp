@@ -34,6 +34,8 @@ struct SlideResult {
   double slide_slope = 0; // dv/dt while sliding
   double roll_slope = 0;  // dv/dt while rolling
   double final_slip = 0;  // |v - omega R'| at the end of the run
+  // Rigid-body values with the arm R' = R - delta/2 (physics.md 3(c) has R):
+  double v_star_expect = 0, t_star_expect = 0, roll_expect = 0;
 };
 
 SlideResult slide(int species, double v0, bool rolling_friction) {
@@ -76,10 +78,20 @@ SlideResult slide(int species, double v0, bool rolling_friction) {
   res.roll_slope = fr.slope;
   const Particles& p = sim.particles();
   res.final_slip = std::abs(p.v[0].x() - p.omega[0].y() * rp);
-  std::printf("species %d, rolling friction %d: v*/v0 = %.5f, t* = %.5f s, sliding a = %.4f, "
-              "rolling a = %.4f m/s^2, final slip %.2g m/s\n",
-              species, rolling_friction ? 1 : 0, res.v_star / v0, res.t_star, res.slide_slope,
-              res.roll_slope, res.final_slip);
+  // Rigid-body expectations with the arm R' (only R' differs from physics.md 3(c), by O(delta/R)).
+  res.t_star_expect = t_star;
+  res.v_star_expect = v0 - kMu * phys::kG0 * t_star;
+  res.roll_expect = -phys::kG0 * mur / rp / (1.0 + 0.4 * r * r / (rp * rp));
+  std::printf("species %d, rolling friction %d: v*/v0 = %.7f (%.7f, %+.2e), t* = %.7f s (%.7f, "
+              "%+.2e), sliding a = %.7f (%+.2e), rolling a = %.7f m/s^2 (%.7f), final slip %.2g "
+              "m/s\n",
+              species, rolling_friction ? 1 : 0, res.v_star / v0, res.v_star_expect / v0,
+              res.v_star / res.v_star_expect - 1, res.t_star, t_star, res.t_star / t_star - 1,
+              res.slide_slope, res.slide_slope / (-kMu * phys::kG0) - 1, res.roll_slope,
+              res.roll_expect, res.final_slip);
+  std::printf("  rolling a - expected = %.3e m/s^2 (relative %.2e)\n",
+              res.roll_slope - res.roll_expect,
+              res.roll_expect != 0 ? res.roll_slope / res.roll_expect - 1 : 0.0);
   return res;
 }
 
@@ -89,35 +101,52 @@ struct Case {
 };
 const Case kSizes[] = {{"small", 0}, {"large", 1}};
 
-// No rolling friction: v* = 5/7 v0 within 1 %; sliding deceleration mu g within 1 %; afterwards
-// it rolls without loss.
+// Measured (printed): without rolling friction the engine reproduces the rigid-body values with
+// the arm R' to round-off (v*, t*, sliding deceleration within 1.5e-13 relative, rolling
+// deceleration 1e-26 m/s^2, final slip 1.1e-16 m/s = 1 ulp of v); the Coulomb force is exactly
+// mu m g at the static overlap, so there is nothing else to measure. Those bounds are set at the
+// round-off level (1e-12 relative, 1e-15 m/s for the slip: ~10 ulp) rather than 1.5x a round-off
+// residue. With rolling friction: v* +2.7e-6, t* -6.1e-6 (the Mindlin spring's release at the
+// end of sliding), rolling deceleration 1.9e-11; bounds 1.5x. (All were 1 % or 2 %, and the
+// slip 1e-3 v0.)
+constexpr double kRoundOff = 1e-12;
+constexpr double kSlipBound = 1e-15; // m/s
+
+// No rolling friction: v* = 5/7 v0 (rigid, arm R; O(delta/R) with R'), sliding deceleration
+// mu g; afterwards it rolls without loss.
 TEST(SlidingToRolling, FiveSeventhsWithoutRollingFriction) {
   const double v0 = 1.0;
   for (const Case& c : kSizes) {
     const SlideResult r = slide(c.species, v0, false);
-    EXPECT_NEAR(r.v_star, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0) << c.name;
-    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, 0.01 * kMu * phys::kG0) << c.name;
-    EXPECT_NEAR(r.t_star, 2.0 * v0 / (7.0 * kMu * phys::kG0), 0.01 * 0.04854) << c.name;
-    EXPECT_NEAR(r.roll_slope, 0.0, 0.01 * 0.350) << c.name << ": no rolling friction, no loss";
-    EXPECT_LT(r.final_slip, 1e-3 * v0) << c.name << ": rolls without slip";
+    // physics.md 3(c) with the arm R: differs from the R' value by O(delta/R) <= 5.4e-4 (large).
+    EXPECT_NEAR(r.v_star_expect, 5.0 / 7.0 * v0, 1e-3 * v0) << c.name;
+    EXPECT_NEAR(r.t_star_expect, 2.0 * v0 / (7.0 * kMu * phys::kG0), 1e-3 * 0.04854) << c.name;
+    EXPECT_NEAR(r.v_star, r.v_star_expect, kRoundOff * v0) << c.name;
+    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, kRoundOff * kMu * phys::kG0) << c.name;
+    EXPECT_NEAR(r.t_star, r.t_star_expect, kRoundOff * r.t_star_expect) << c.name;
+    EXPECT_NEAR(r.roll_slope, 0.0, kRoundOff * 0.350) << c.name << ": no rolling friction, no loss";
+    EXPECT_LT(r.final_slip, kSlipBound) << c.name << ": rolls without slip";
   }
 }
 
 // Rolling friction mu_r = 0.05 R from the start: t* = v0 / (g (3.5 mu - 2.5 mu_r/R)) and
-// v* = v0 (1 - mu / (3.5 mu - 2.5 mu_r/R)) = 0.6962 v0 within 1 %; afterwards the rolling
-// deceleration (5/7)(mu_r/R) g = 0.350 m/s^2 within 2 %.
+// v* = v0 (1 - mu / (3.5 mu - 2.5 mu_r/R)) = 0.6962 v0 (arm R; the test uses R'); afterwards the
+// rolling deceleration (5/7)(mu_r/R) g = 0.350 m/s^2 (R' in the test).
 TEST(SlidingToRolling, WithRollingFriction) {
   const double v0 = 1.0;
   const double v_star = v0 * (1.0 - kMu / (3.5 * kMu - 2.5 * 0.05));
   const double t_star = v0 / (phys::kG0 * (3.5 * kMu - 2.5 * 0.05));
+  EXPECT_NEAR(v_star, 0.6962 * v0, 1e-4);
   for (const Case& c : kSizes) {
     const SlideResult r = slide(c.species, v0, true);
-    EXPECT_NEAR(v_star, 0.6962 * v0, 1e-4);
-    EXPECT_NEAR(r.v_star, v_star, 0.01 * v_star) << c.name;
-    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, 0.01 * kMu * phys::kG0) << c.name;
-    EXPECT_NEAR(r.t_star, t_star, 0.01 * t_star) << c.name;
-    EXPECT_NEAR(r.roll_slope, -0.350, 0.02 * 0.350) << c.name;
-    EXPECT_LT(r.final_slip, 1e-3 * v0) << c.name << ": rolls without slip";
+    EXPECT_NEAR(r.v_star_expect, v_star, 1e-3 * v_star) << c.name << ": R' vs R";
+    EXPECT_NEAR(r.t_star_expect, t_star, 1e-3 * t_star) << c.name << ": R' vs R";
+    EXPECT_NEAR(r.roll_expect, -0.350, 5e-4) << c.name << ": R' vs R, three digits";
+    EXPECT_NEAR(r.v_star, r.v_star_expect, 4e-6 * r.v_star_expect) << c.name;
+    EXPECT_NEAR(r.slide_slope, -kMu * phys::kG0, kRoundOff * kMu * phys::kG0) << c.name;
+    EXPECT_NEAR(r.t_star, r.t_star_expect, 9e-6 * r.t_star_expect) << c.name;
+    EXPECT_NEAR(r.roll_slope, r.roll_expect, 3e-11 * 0.350) << c.name;
+    EXPECT_LT(r.final_slip, kSlipBound) << c.name << ": rolls without slip";
   }
 }
 
