@@ -18,6 +18,7 @@
 #include "physics_helpers.hpp"
 #include "segdem/simulation.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
 
@@ -147,6 +148,93 @@ TEST(SlidingToRolling, WithRollingFriction) {
     EXPECT_NEAR(r.t_star, r.t_star_expect, 9e-6 * r.t_star_expect) << c.name;
     EXPECT_NEAR(r.roll_slope, r.roll_expect, 3e-11 * 0.350) << c.name;
     EXPECT_LT(r.final_slip, kSlipBound) << c.name << ": rolls without slip";
+  }
+}
+
+// The tangential contact mode of a sphere resting on the floor (physics.md 1.4 and 2), which is
+// what the tangential damping constant c_t sets: a small horizontal kick v0 (no spin, rolling
+// friction off) leaves the contact point slipping at v0; the Mindlin spring k_t0 = 8 G* sqrt(R
+// delta_s) with its damping c_t 2 sqrt(m* k_t) turns that into a damped oscillation of the slip
+// s = x - R' theta, with
+//   s'' = -kappa (k_t s + c s'),  kappa = 1/m + R'^2/I,
+// so omega_0^2 = kappa k_t0 and the damping ratio zeta = c_t sqrt(m kappa) = c_t sqrt(1 + m R'^2
+// / I) = 0.561 for c_t = 0.3 (the same for both sizes; it does not depend on k_t, so the
+// sqrt(1 - x) in k_t and in the damping cancel). The wall force F_x = -(k_t s + c s') is a damped
+// sinusoid too: successive extrema are pi / omega_d apart, omega_d = omega_0 sqrt(1 - zeta^2),
+// and shrink by exp(-pi zeta / sqrt(1 - zeta^2)) = 0.119. v0 = 1e-5 m/s keeps |delta_t| below
+// 0.3 % of delta_t,max, where the spring is linear to 1e-3. Step 1e-6 s: 100-400 steps per
+// half-period. A wrong c_t (e.g. 1.1x in MaterialTable: zeta 0.617, ratio 0.085) fails this by far.
+struct TangentialMode {
+  double ratio = 0;       // |F at 2nd extremum| / |F at 1st|
+  double half_period = 0; // time between them
+  double ratio_expect = 0, half_period_expect = 0;
+};
+
+TangentialMode tangential_mode(int species) {
+  const double dt = 1e-6, v0 = 1e-5;
+  Scene s = phys::box_scene(dt, Vec3(-0.02, -0.02, -0.02), Vec3(0.02, 0.02, 0.02));
+  s.gravity = Vec3(0, 0, -phys::kG0);
+  s.contact.mu_pw = kMu;
+  s.contact.ct = 0.3;
+  s.contact.rolling = RollingModel::Off;
+  s.walls = {scenes::floor_wall(0.0)};
+  const double r = phys::radius(species), m = phys::mass(species), inertia = phys::inertia(species);
+  const double delta = phys::static_overlap(species, m * phys::kG0);
+  s.particles = {scenes::particle(species, Vec3(0, 0, r - delta), Vec3(v0, 0, 0))};
+  const double rp = r - 0.5 * delta;
+  const double kappa = 1.0 / m + rp * rp / inertia;
+  const double kt0 = 8.0 * phys::g_star() * std::sqrt(r * delta);
+  const double zeta = 0.3 * std::sqrt(m * kappa);
+  const double omega_d = std::sqrt(kappa * kt0) * std::sqrt(1.0 - zeta * zeta);
+  TangentialMode res;
+  res.ratio_expect = std::exp(-phys::kPiD * zeta / std::sqrt(1.0 - zeta * zeta));
+  res.half_period_expect = phys::kPiD / omega_d;
+
+  Simulation sim(s, Comm());
+  std::vector<double> f{sim.particles().f[0].x()};
+  std::vector<double> t_ext, f_ext; // extrema, refined by a parabola
+  const long n = static_cast<long>(4.0 * res.half_period_expect / dt);
+  for (long k = 0; k < n && f_ext.size() < 3; ++k) {
+    sim.step();
+    f.push_back(sim.particles().f[0].x());
+    const std::size_t j = f.size() - 2; // candidate extremum
+    // Skip the start: the kick is not an extremum of the continuous F_x (dF/dt = -v0 k_t (1 -
+    // 4 zeta^2) there), but the first steps' half-step damping makes a spurious one at t ~ dt.
+    if (j >= 1 && static_cast<double>(j) * dt > 0.25 * res.half_period_expect &&
+        (f[j] - f[j - 1]) * (f[j + 1] - f[j]) < 0) {
+      const double a = f[j - 1], b = f[j], c = f[j + 1];
+      const double curv = a - 2 * b + c;
+      const double off = 0.5 * (a - c) / curv; // vertex offset in steps
+      t_ext.push_back((static_cast<double>(j) + off) * dt);
+      f_ext.push_back(b - (c - a) * (c - a) / (8.0 * curv));
+    }
+  }
+  EXPECT_EQ(f_ext.size(), 3u) << "species " << species << ": three extrema of F_x";
+  if (f_ext.size() < 3) return res;
+  res.ratio = std::abs(f_ext[1] / f_ext[0]);
+  res.half_period = t_ext[1] - t_ext[0];
+  std::printf(
+      "species %d tangential mode: extrema ratio %.6f (expected %.6f, %+.2e), half period "
+      "%.6e s (expected %.6e, %+.2e); next pair: ratio %.6f, half period %.6e s; extrema F_x "
+      "%.3e, %.3e, %.3e N\n",
+      species, res.ratio, res.ratio_expect, res.ratio / res.ratio_expect - 1, res.half_period,
+      res.half_period_expect, res.half_period / res.half_period_expect - 1,
+      std::abs(f_ext[2] / f_ext[1]), t_ext[2] - t_ext[1], f_ext[0], f_ext[1], f_ext[2]);
+  return res;
+}
+
+// Measured: extrema ratio -1.04e-2 (small), -4.9e-3 (large); half period -1.9e-3, -8.6e-4; the
+// next pair of extrema gives the same to 5e-5, so the mode is linear. The errors are first order
+// in dt / (half period) (3.2e-3 small, 1.5e-3 large): 3.3 x that for the ratio, 0.59 x for the half
+// period, for both sizes (the damping uses the half-step slip velocity, physics.md 8.3). Bounds
+// 1.5x: 5 and 0.9 times dt / (half period). c_t 1 % off moves the ratio by 3 %.
+TEST(TangentialMode, DampingRatioAndPeriodOnTheFloor) {
+  for (const Case& c : kSizes) {
+    const TangentialMode m = tangential_mode(c.species);
+    const double step_ratio = 1e-6 / m.half_period_expect;
+    EXPECT_NEAR(m.ratio, m.ratio_expect, 5.0 * step_ratio * m.ratio_expect) << c.name << ": c_t";
+    EXPECT_NEAR(m.half_period, m.half_period_expect, 0.9 * step_ratio * m.half_period_expect)
+        << c.name << ": k_t0 and c_t";
   }
 }
 
