@@ -74,7 +74,10 @@ TEST(ContactLaw, HertzForceAtKnownOverlap) {
     EXPECT_EQ(r.force_i.y(), 0.0);
     EXPECT_EQ(r.force_i.z(), 0.0);
     EXPECT_NEAR(r.elastic_normal, f, 1e-13 * f);
-    EXPECT_NEAR(f, row.force, 0.005 * row.force) << "physics.md 3(a) F_max";
+    // The table's F_max has three significant digits: half a unit of the last one (was 0.5 %;
+    // the formula at the printed overlap is within 5.5e-4 relative, e.g. 0.0803 vs 0.080256).
+    const double unit = std::pow(10.0, std::floor(std::log10(row.force)) - 2);
+    EXPECT_NEAR(f, row.force, 0.5 * unit) << "physics.md 3(a) F_max";
     EXPECT_EQ(r.torque_i.norm(), 0.0) << "the normal force gives no torque on a sphere";
   }
 }
@@ -131,6 +134,7 @@ TEST(ContactLaw, MindlinCheckValues) {
     double h[3] = {0.0, row.x * dt_max, 0.0}; // delta_t along +y; u = 0 adds nothing
     const ContactResult r = law.evaluate(c, kinematics(0, 0, delta), h, kDt);
     const double ft = -r.force_i.y(); // opposes delta_t
+    // The check values are printed to three decimals: half a unit is as tight as they allow.
     EXPECT_NEAR(ft / (mu * f_cn), row.ratio, 5e-4) << "x = " << row.x;
     EXPECT_NEAR(ft / (mu * f_cn), 1.0 - std::pow(1.0 - row.x, 1.5), 1e-12) << "x = " << row.x;
     EXPECT_EQ(r.force_i.z(), 0.0);
@@ -149,9 +153,11 @@ TEST(ContactLaw, MindlinInitialStiffness) {
     const ContactResult r = LawHertzMindlin{}.evaluate(c, kinematics(0, 0, delta), h, kDt);
     const double kt = -r.force_i.z() / small;
     const double kn = 2.0 * phys::e_star() * std::sqrt(c.r_eff * delta);
-    EXPECT_NEAR(kt / kn, 2.0 * (1 - phys::kNu) / (2 - phys::kNu), 1e-6) << "mu = " << mu;
+    // The secant over x = 1e-7 is below the tangent by x/4 = 2.5e-8 (relative; 1 - (1 - x)^1.5 =
+    // 1.5 x (1 - x/4 + ...)). Bound 5e-8 (was 1e-6). 0.8235 is printed to four digits.
+    EXPECT_NEAR(kt / kn, 2.0 * (1 - phys::kNu) / (2 - phys::kNu), 5e-8) << "mu = " << mu;
     EXPECT_NEAR(kt / kn, 0.8235, 5e-5);
-    EXPECT_NEAR(kt, 8.0 * phys::g_star() * std::sqrt(c.r_eff * delta), 1e-6 * kt);
+    EXPECT_NEAR(kt, 8.0 * phys::g_star() * std::sqrt(c.r_eff * delta), 5e-8 * kt);
   }
 }
 
@@ -526,22 +532,35 @@ TEST(MaterialConstants, MatchSection0Card) {
     EXPECT_NEAR(row.c->damp_n,
                 0.3 * std::sqrt(8.0 * row.c->m_eff * phys::e_star() * std::sqrt(row.c->r_eff)),
                 1e-12 * row.c->damp_n);
+    // Tangential damping: F_dt = c_t sqrt(6 mu m* F_cn sqrt(1 - x) / delta_t,max) u_t (physics.md
+    // 1.4), so the constant part is c_t sqrt(6 mu m*) with c_t = 0.3, mu = 0.6, and m* from the
+    // card (not from the table).
+    EXPECT_NEAR(row.c->damp_t, 0.3 * std::sqrt(6.0 * 0.6 * row.ms), 5e-4 * row.c->damp_t)
+        << "damp_t";
+    EXPECT_NEAR(row.c->damp_t, 0.3 * std::sqrt(6.0 * 0.6 * row.c->m_eff), 1e-12 * row.c->damp_t);
   }
   // mu_r = 0.025 d: 0.050 mm (S-S, S-wall), 0.125 mm (L-L, L-wall); mixed pair 0.1 R* = 0.0714 mm
   // (reduced-diameter rule) or 0.0875 mm (mean diameter).
-  EXPECT_NEAR(m.pair(0, 0).rolling_length, 0.050e-3, 1e-9);
-  EXPECT_NEAR(m.pair(1, 1).rolling_length, 0.125e-3, 1e-9);
-  EXPECT_NEAR(m.pair(1, 0).rolling_length, 0.0714e-3, 1e-7 * 0.714);
-  EXPECT_NEAR(m.wall(0).rolling_length, 0.050e-3, 1e-9);
-  EXPECT_NEAR(m.wall(1).rolling_length, 0.125e-3, 1e-9);
+  // Exact in binary up to round-off (0.025 d and 0.025 * 4 R*): 1e-15 relative (was 1e-9
+  // absolute, i.e. 2e-5 relative); the mixed pair's printed 0.0714 mm to half a unit.
+  EXPECT_NEAR(m.pair(0, 0).rolling_length, 0.050e-3, 1e-15 * 0.050e-3);
+  EXPECT_NEAR(m.pair(1, 1).rolling_length, 0.125e-3, 1e-15 * 0.125e-3);
+  EXPECT_NEAR(m.pair(1, 0).rolling_length, 0.1 * phys::r_star(1, 0), 1e-15 * 0.0714e-3);
+  EXPECT_NEAR(m.pair(1, 0).rolling_length, 0.0714e-3, 0.00005e-3);
+  EXPECT_NEAR(m.wall(0).rolling_length, 0.050e-3, 1e-15 * 0.050e-3);
+  EXPECT_NEAR(m.wall(1).rolling_length, 0.125e-3, 1e-15 * 0.125e-3);
   s.contact.rolling_pair_rule = RollingPairRule::MeanDiameter;
-  EXPECT_NEAR(MaterialTable(s).pair(1, 0).rolling_length, 0.0875e-3, 1e-9);
-  // Rigid wall: E* = E/(1 - nu^2), twice the same-material value.
+  EXPECT_NEAR(MaterialTable(s).pair(1, 0).rolling_length, 0.0875e-3, 1e-15 * 0.0875e-3);
+  // Rigid wall: E* = E/(1 - nu^2), twice the same-material value (exactly; was 1e-3 of the
+  // printed 5.4945e6).
   s.contact.wall_material = WallMaterial::Rigid;
-  EXPECT_NEAR(MaterialTable(s).wall(1).e_eff, 2.0 * 5.4945e6, 1e-3 * 5.4945e6);
-  // The Hertz helpers against the table of physics.md 3(a) (S-S at 1 m/s, L-wall at 2 m/s).
-  EXPECT_NEAR(MaterialTable::hertz_peak_overlap(m.pair(0, 0), 1.0), 46.04e-6, 0.001 * 46.04e-6);
-  EXPECT_NEAR(MaterialTable::hertz_contact_time(m.wall(1), 2.0), 3.388e-4, 0.001 * 3.388e-4);
+  EXPECT_NEAR(MaterialTable(s).wall(1).e_eff, 2.0 * phys::e_star(), 1e-14 * phys::e_star());
+  // The Hertz helpers against the closed forms (round-off) and the table of physics.md 3(a)
+  // (S-S at 1 m/s, L-wall at 2 m/s) to half a unit of its last digit (was 1e-3 relative).
+  EXPECT_NEAR(MaterialTable::hertz_peak_overlap(m.pair(0, 0), 1.0),
+              phys::hertz_delta_max(phys::m_star(0, 0), phys::r_star(0, 0), 1.0), 1e-14 * 46e-6);
+  EXPECT_NEAR(MaterialTable::hertz_peak_overlap(m.pair(0, 0), 1.0), 46.04e-6, 0.005e-6);
+  EXPECT_NEAR(MaterialTable::hertz_contact_time(m.wall(1), 2.0), 3.388e-4, 0.0005e-4);
 }
 
 } // namespace
