@@ -1,7 +1,8 @@
 // Constant-torque rolling friction (physics.md 1.5, 3(d), 8.4, 8.5, 8.7), mu_r = 0.025 d = 0.05 R
 // for a sphere on a wall of its own material, both sizes:
 //  * flat wall, pure rolling: a = -(5/7)(mu_r/R) g = -0.350 m/s^2; after the stop the sphere stays
-//    put (|v|, |omega| < 1e-5 from 10 ms after the stop, for 0.5 s: the cap test);
+//    put (|v|, |omega| < 1e-5 from 10 ms after the stop, for 0.5 s: the cap test; asserted much
+//    tighter);
 //  * incline (gravity tilted, the wall stays horizontal): at rest below theta_c = atan(mu_r/R) =
 //    2.862 deg; above it a = g (sin th - (mu_r/R') cos th) / (1 + I/(m R'^2)) with the arm
 //    R' = R - delta/2 (physics.md 8.7), i.e. (5/7) g (sin th - (mu_r/R) cos th) up to O(delta/R).
@@ -54,8 +55,15 @@ double incline_acceleration(int species, double theta_deg) {
   return phys::kG0 * (std::sin(th) - mur / rp * std::cos(th)) / (1.0 + 0.4 * r * r / (rp * rp));
 }
 
-// Flat wall: deceleration 0.350 m/s^2 within 2 % once pure rolling is established (it starts
-// rolling, and the fit skips the first 50 ms); then the stop, and 0.5 s at rest.
+// Flat wall: deceleration 0.350 m/s^2 once pure rolling is established (it starts rolling, and the
+// fit skips the first 50 ms); then the stop, and 0.5 s at rest.
+// Measured (printed): deceleration equal to the rigid-body value with R' to 3.1e-12 (relative);
+// the first step with v <= 0 comes 2.4e-6 s (small) and 5.4e-6 s (large) after the exact stop
+// time, i.e. within the step dt = 1e-5 s; at rest max |v| 5.7e-15 / 3.7e-9 m/s and max |omega|
+// 5.4e-13 / 2.0e-7 rad/s (small / large). Bounds: 1e-11 for the deceleration (round-off level:
+// the fit is exact here), one step for the stop, and 7e-9 m/s, 4e-7 rad/s at rest, ~2x the large
+// sphere's residue (physics.md 3(d) asks only < ~1e-5; were 2 %, 2 % and 1e-5, 1e-5). Without
+// the rolling cap the sphere at rest chatters at 2.7e-6 m/s and 2.7e-3 rad/s.
 TEST(RollingFriction, FlatWallDecelerationAndStop) {
   const double v0 = 0.35; // stops after about 1 s
   for (const Case& c : kSizes) {
@@ -75,8 +83,10 @@ TEST(RollingFriction, FlatWallDecelerationAndStop) {
     const phys::LineFit f = phys::fit_line(t, v);
     const double a_expect = incline_acceleration(c.species, 0.0); // -(5/7)(mu_r/R') g
     EXPECT_NEAR(a_expect, -0.350, 5e-4);                          // printed to three digits
-    EXPECT_NEAR(f.slope, a_expect, 0.02 * 0.350) << c.name << ": rolling deceleration";
-    EXPECT_NEAR(t_stop, v0 / 0.350, 0.02 * v0 / 0.350) << c.name << ": stopping time";
+    EXPECT_NEAR(f.slope, a_expect, 1e-11 * 0.350) << c.name << ": rolling deceleration";
+    const double t_expect = v0 / -a_expect;
+    EXPECT_GE(t_stop, t_expect) << c.name << ": stopping time";
+    EXPECT_LE(t_stop, t_expect + kDt) << c.name << ": stopping time";
 
     // The cap test (physics.md 3(d), 8.4): from 10 ms after the stop, for 0.5 s.
     sim.run_steps(static_cast<long>(0.01 / kDt));
@@ -86,33 +96,64 @@ TEST(RollingFriction, FlatWallDecelerationAndStop) {
       v_max = std::max(v_max, sim.particles().v[0].norm());
       w_max = std::max(w_max, sim.particles().omega[0].norm());
     }
-    EXPECT_LT(v_max, 1e-5) << c.name << ": max |v| (m/s) at rest";
-    EXPECT_LT(w_max, 1e-5) << c.name << ": max |omega| (rad/s) at rest";
-    std::printf("%s: a = %.5f m/s^2 (expected %.5f), stop at %.4f s (%.4f), at rest: max |v| "
-                "%.3g m/s, max |omega| %.3g rad/s\n",
-                c.name, f.slope, a_expect, t_stop, v0 / 0.350, v_max, w_max);
+    EXPECT_LT(v_max, 7e-9) << c.name << ": max |v| (m/s) at rest";
+    EXPECT_LT(w_max, 4e-7) << c.name << ": max |omega| (rad/s) at rest";
+    std::printf("%s: a = %.8f m/s^2 (expected %.8f, %+.2e), stop at %.6f s (%.6f, %+.2e), at "
+                "rest: max |v| %.3g m/s, max |omega| %.3g rad/s\n",
+                c.name, f.slope, a_expect, f.slope / a_expect - 1, t_stop, t_expect,
+                t_stop / t_expect - 1, v_max, w_max);
   }
 }
 
-// 2 deg < theta_c = 2.862 deg: released at rest it does not start rolling (mean speed over 1 s
-// below 1e-4 m/s; physics.md 8.5 expects a creep of about (5/2) g sin(theta) dt = 8.6e-6 m/s).
+// 2 deg < theta_c = 2.862 deg: released at rest it does not start rolling (physics.md 3(d): mean
+// speed over 1 s below 1e-4 m/s). What it does instead is the creep of physics.md 8.5: each step
+// gravity adds a spin (5/2) g sin(theta) dt / R' (rolling and sliding are locked, the friction
+// holds the contact point) and the capped rolling torque takes it out again in the next step, so
+// the sphere creeps at v = (5/2) g sin(theta) dt = 8.559e-6 m/s without ever reversing its spin.
+// Measured (printed): mean speed +0.07 % (small), +0.6 % (large) from that; after 0.1 s no
+// reversal of omega_y, and max |omega| within 4e-4 of the creep spin v / R'. Bounds: 1 % for the
+// mean speed, no reversal, max |omega| within 1e-3 of v / R'. Without the cap (torque mu_r F_cn
+// always), the spin reverses every few steps (17 000 times in 0.9 s) and its peak is 2.2x the
+// creep spin; the mean speed is 2.0 % (small) and 0.7 % (large) below the creep speed.
 TEST(RollingFriction, InclineBelowCriticalAngleStaysAtRest) {
   EXPECT_NEAR(std::atan(kMuROverR) * 180.0 / phys::kPiD, 2.862, 5e-4);
+  const double theta = 2.0 * phys::kPiD / 180.0;
+  const double creep = 2.5 * phys::kG0 * std::sin(theta) * kDt;
   for (const Case& c : kSizes) {
     Simulation sim(rolling_scene(c.species, 2.0, Vec3::Zero(), 0.05), Comm());
-    double sum = 0;
+    const double r = phys::radius(c.species);
+    const double rp = r - 0.5 * phys::static_overlap(c.species, phys::mass(c.species) * phys::kG0 *
+                                                                    std::cos(theta));
+    double sum = 0, w_max_late = 0, prev_wy = 0;
+    long reversals = 0;
     const long n = static_cast<long>(1.0 / kDt);
     for (long k = 0; k < n; ++k) {
       sim.step();
-      sum += sim.particles().v[0].norm();
+      const Particles& p = sim.particles();
+      sum += p.v[0].norm();
+      const double wy = p.omega[0].y();
+      if (sim.time() > 0.1) {
+        w_max_late = std::max(w_max_late, p.omega[0].norm());
+        if (wy * prev_wy < 0) ++reversals;
+      }
+      prev_wy = wy;
     }
-    EXPECT_LT(sum / static_cast<double>(n), 1e-4) << c.name << ": mean speed (m/s) over 1 s";
-    std::printf("%s at 2 deg: mean speed %.3g m/s\n", c.name, sum / static_cast<double>(n));
+    const double mean = sum / static_cast<double>(n);
+    EXPECT_LT(mean, 1e-4) << c.name << ": mean speed (m/s) over 1 s";
+    EXPECT_NEAR(mean, creep, 0.01 * creep) << c.name << ": creep speed of physics.md 8.5";
+    EXPECT_EQ(reversals, 0) << c.name << ": the capped rolling torque never reverses the spin";
+    EXPECT_NEAR(w_max_late, creep / rp, 1e-3 * creep / rp) << c.name << ": max |omega| after 0.1 s";
+    std::printf("%s at 2 deg: mean speed %.6g m/s (creep %.6g, %+.2e), after 0.1 s: max |omega| "
+                "%.6g rad/s (creep / R' %.6g, %+.2e), %ld spin reversals\n",
+                c.name, mean, creep, mean / creep - 1, w_max_late, creep / rp,
+                w_max_late / (creep / rp) - 1, reversals);
   }
 }
 
 // Above theta_c it rolls at a = (5/7) g (sin th - (mu_r/R') cos th): 0.139, 0.872, 2.067 m/s^2 at
-// 4, 10, 20 deg, within 2 %; measured over 0.05-0.3 s after a release from rest.
+// 4, 10, 20 deg; measured over 0.05-0.3 s after a release from rest. Measured: the rigid-body
+// value with R' to 1e-12 (relative) and a slip of <= 4.3e-16 |v| (round-off) at the end; bounds
+// 1e-11 and 2e-15 |v| (were 2 % and 1e-3 |v|).
 TEST(RollingFriction, InclineAboveCriticalAngleRolls) {
   const struct { double theta, a_table; } angles[] = {{4.0, 0.139}, {10.0, 0.872}, {20.0, 2.067}};
   for (const Case& c : kSizes) {
@@ -127,19 +168,23 @@ TEST(RollingFriction, InclineAboveCriticalAngleRolls) {
         }
       }
       const double a = incline_acceleration(c.species, ang.theta);
-      EXPECT_NEAR(a, ang.a_table, 0.005 * ang.a_table) << "closed form vs physics.md 3(d)";
+      // The table has three decimals and the arm R (R' moves a by up to 2.2e-4 relative).
+      EXPECT_NEAR(a, ang.a_table, 5e-4 + 3e-4 * ang.a_table) << "closed form vs physics.md 3(d)";
       const double slope = phys::fit_line(t, v).slope;
-      EXPECT_NEAR(slope, a, 0.02 * a) << c.name << " at " << ang.theta << " deg";
-      std::printf("%s at %.0f deg: a = %.5f m/s^2 (expected %.5f, %+.2f %%)\n", c.name, ang.theta,
-                  slope, a, 100.0 * (slope / a - 1.0));
+      EXPECT_NEAR(slope, a, 1e-11 * a) << c.name << " at " << ang.theta << " deg";
+      std::printf("%s at %.0f deg: a = %.8f m/s^2 (expected %.8f, %+.2e)\n", c.name, ang.theta,
+                  slope, a, slope / a - 1.0);
       // Pure rolling: the contact point does not slip.
       const Particles& p = sim.particles();
       const double rp =
           phys::radius(c.species) -
           0.5 * phys::static_overlap(c.species, phys::mass(c.species) * phys::kG0 *
                                                     std::cos(ang.theta * phys::kPiD / 180.0));
-      EXPECT_LT(std::abs(p.v[0].x() - p.omega[0].y() * rp), 1e-3 * std::abs(p.v[0].x()))
+      const double slip = std::abs(p.v[0].x() - p.omega[0].y() * rp);
+      EXPECT_LT(slip, 2e-15 * std::abs(p.v[0].x()))
           << c.name << " at " << ang.theta << " deg: slip";
+      std::printf("%s at %.0f deg: slip / v = %.3g\n", c.name, ang.theta,
+                  slip / std::abs(p.v[0].x()));
     }
   }
 }
