@@ -39,6 +39,9 @@ constexpr double kDt = 1e-5;
 constexpr int kLarge = 1;
 constexpr double kR0 = 0.01, kR1 = 0.2; // cone bottom and top radii, m
 constexpr double kStartRadius = 0.15;   // horizontal distance of the contact point from the axis
+constexpr double kForceBound = 2e-12;   // relative
+constexpr double kAccelBound = 1e-11;   // relative
+constexpr double kSlipBound = 1e-14;    // relative, |omega| R' against |v| when rolling
 
 struct ConeRun {
   double mean_speed = 0;  // mean |v| over the run
@@ -95,10 +98,10 @@ ConeRun run_cone(double theta_deg, double mu, bool rolling, double t_from, doubl
   const Particles& p = sim.particles();
   res.spin_speed = p.omega[0].norm() * (r - 0.5 * delta);
   res.speed = p.v[0].norm();
-  std::printf("theta %.0f deg, mu_s %.2f, rolling %d: mean speed %.3g m/s, N/(m g cos) = %.5f, "
-              "F_up/(m g sin) = %.4f, a_down = %.5f m/s^2, |w|R'/|v| = %.4f\n",
+  std::printf("theta %.0f deg, mu_s %.2f, rolling %d: mean speed %.6g m/s, N/(m g cos) - 1 = "
+              "%.3e, F_up/(m g sin) = %.8f, a_down = %.8f m/s^2, |w|R'/|v| = %.8f\n",
               theta_deg, mu, rolling ? 1 : 0, res.mean_speed,
-              res.normal / (m * phys::kG0 * std::cos(th)),
+              res.normal / (m * phys::kG0 * std::cos(th)) - 1,
               res.friction_up / (m * phys::kG0 * std::sin(th)), res.accel_down,
               res.speed > 0 ? res.spin_speed / res.speed : 0.0);
   return res;
@@ -110,6 +113,16 @@ double mg() {
 double rad(double deg) {
   return deg * phys::kPiD / 180.0;
 }
+// Relative error, printed.
+//
+// Measured (printed): every force and acceleration equals its closed form to round-off (N and
+// F_t within 4.6e-13, accelerations within 1.2e-12, relative); bounds at the round-off level, a
+// few times that (they were 1 % and 2 %). Rolling without slip: |omega| R' = |v| to 1.3e-15
+// (bound 1e-14, was 1e-3).
+double rel(const char* what, double got, double expect) {
+  std::printf("  %s: %.10g (expected %.10g, %+.2e)\n", what, got, expect, got / expect - 1);
+  return got / expect - 1;
+}
 
 // 2 deg, mu_s = 0.6, rolling friction on: tan th <= mu_r/R and tan th <= mu_s, so it stays (mean
 // speed < 1e-4 m/s over 1 s); normal force m g cos th and friction m g sin th within 1 %
@@ -117,8 +130,8 @@ double rad(double deg) {
 TEST(ConeRest, StaysBelowRollingAngleWhenTanBelowMu) {
   const ConeRun r = run_cone(2.0, 0.6, true, 0.5, 1.0);
   EXPECT_LT(r.mean_speed, 1e-4) << "mean speed, m/s";
-  EXPECT_NEAR(r.normal, mg() * std::cos(rad(2)), 0.01 * mg() * std::cos(rad(2))) << "N";
-  EXPECT_NEAR(r.friction_up, mg() * std::sin(rad(2)), 0.01 * mg() * std::sin(rad(2))) << "F_t";
+  EXPECT_NEAR(rel("N", r.normal, mg() * std::cos(rad(2))), 0.0, kForceBound) << "N";
+  EXPECT_NEAR(rel("F_t", r.friction_up, mg() * std::sin(rad(2))), 0.0, kForceBound) << "F_t";
 }
 
 // 2 deg, mu_s = 0.02 < tan th = 0.0349: the spin is locked by the rolling resistance, so it slides
@@ -127,9 +140,10 @@ TEST(ConeRest, SlidesBelowRollingAngleWhenTanAboveMu) {
   const double th = rad(2), mu = 0.02;
   const ConeRun r = run_cone(2.0, mu, true, 0.05, 0.5);
   const double a = phys::kG0 * (std::sin(th) - mu * std::cos(th));
-  EXPECT_NEAR(r.accel_down, a, 0.02 * a) << "sliding acceleration, m/s^2";
-  EXPECT_NEAR(r.normal, mg() * std::cos(th), 0.01 * mg() * std::cos(th)) << "N";
-  EXPECT_LT(r.spin_speed, 0.01 * r.speed) << "|omega| R' vs |v|: it slides, it does not roll";
+  EXPECT_NEAR(rel("a", r.accel_down, a), 0.0, kAccelBound) << "sliding acceleration, m/s^2";
+  EXPECT_NEAR(rel("N", r.normal, mg() * std::cos(th)), 0.0, kForceBound) << "N";
+  // Measured 6.7e-5 (the creep spin of physics.md 8.5 against a sliding speed of 0.07 m/s).
+  EXPECT_LT(r.spin_speed, 1.5e-4 * r.speed) << "|omega| R' vs |v|: it slides, it does not roll";
 }
 
 // 2 deg, mu_s = 0.6, rolling friction off: nothing holds the spin, so it rolls (without slip)
@@ -140,9 +154,9 @@ TEST(ConeRest, RollsWithoutRollingResistanceEvenIfTanBelowMu) {
   const double rr = phys::radius(kLarge);
   const double rp = rr - 0.5 * phys::static_overlap(kLarge, mg() * std::cos(th));
   const double a = phys::kG0 * std::sin(th) / (1.0 + 0.4 * rr * rr / (rp * rp));
-  EXPECT_NEAR(r.accel_down, a, 0.02 * a) << "rolling acceleration, m/s^2";
-  EXPECT_NEAR(r.normal, mg() * std::cos(th), 0.01 * mg() * std::cos(th)) << "N";
-  EXPECT_NEAR(r.spin_speed, r.speed, 1e-3 * r.speed) << "rolls without slip";
+  EXPECT_NEAR(rel("a", r.accel_down, a), 0.0, kAccelBound) << "rolling acceleration, m/s^2";
+  EXPECT_NEAR(rel("N", r.normal, mg() * std::cos(th)), 0.0, kForceBound) << "N";
+  EXPECT_NEAR(rel("|w| R' / |v|", r.spin_speed, r.speed), 0.0, kSlipBound) << "rolls without slip";
 }
 
 // 25 deg, mu_s = 0.6 (> tan th = 0.466: a block would stay): above the rolling-resistance angle it
@@ -154,9 +168,9 @@ TEST(ConeRest, RollsAboveRollingAngleEvenIfTanBelowMu) {
   const double rp = rr - 0.5 * phys::static_overlap(kLarge, mg() * std::cos(th));
   const double a = phys::kG0 * (std::sin(th) - 0.05 * rr / rp * std::cos(th)) /
                    (1.0 + 0.4 * rr * rr / (rp * rp));
-  EXPECT_NEAR(r.accel_down, a, 0.02 * a) << "rolling acceleration, m/s^2";
-  EXPECT_NEAR(r.normal, mg() * std::cos(th), 0.01 * mg() * std::cos(th)) << "N";
-  EXPECT_NEAR(r.spin_speed, r.speed, 1e-3 * r.speed) << "rolls without slip";
+  EXPECT_NEAR(rel("a", r.accel_down, a), 0.0, kAccelBound) << "rolling acceleration, m/s^2";
+  EXPECT_NEAR(rel("N", r.normal, mg() * std::cos(th)), 0.0, kForceBound) << "N";
+  EXPECT_NEAR(rel("|w| R' / |v|", r.spin_speed, r.speed), 0.0, kSlipBound) << "rolls without slip";
 }
 
 // 25 deg, mu_s = 0.1: the no-slip friction (2/7) tan th + (5/7) mu_r/R = 0.169 exceeds mu_s, so it
@@ -166,9 +180,18 @@ TEST(ConeRest, RollsAndSlidesWhenFrictionTooLow) {
   EXPECT_GT(2.0 / 7.0 * std::tan(th) + 5.0 / 7.0 * 0.05, mu);
   const ConeRun r = run_cone(25.0, mu, true, 0.03, 0.15);
   const double a = phys::kG0 * (std::sin(th) - mu * std::cos(th));
-  EXPECT_NEAR(r.accel_down, a, 0.02 * a) << "sliding acceleration, m/s^2";
-  EXPECT_NEAR(r.normal, mg() * std::cos(th), 0.01 * mg() * std::cos(th)) << "N";
+  EXPECT_NEAR(rel("a", r.accel_down, a), 0.0, kAccelBound) << "sliding acceleration, m/s^2";
+  EXPECT_NEAR(rel("N", r.normal, mg() * std::cos(th)), 0.0, kForceBound) << "N";
   EXPECT_LT(r.spin_speed, 0.9 * r.speed) << "the contact point slips";
+  // Both the speed and the spin grow at constant rates from rest (friction mu_s N, rolling torque
+  // mu_r N), so |w| R' / |v| = m R' (mu_s R' - mu_r) cos th / (I (sin th - mu_s cos th)).
+  const double rr = phys::radius(kLarge);
+  const double rp = rr - 0.5 * phys::static_overlap(kLarge, mg() * std::cos(th));
+  const double ratio = phys::mass(kLarge) * rp * (mu * rp - 0.05 * rr) * std::cos(th) /
+                       (phys::inertia(kLarge) * (std::sin(th) - mu * std::cos(th)));
+  // Measured -6.5e-4 (the spring's loading delays the spin-up a little); bound 1e-3.
+  EXPECT_NEAR(rel("|w| R' / |v|", r.spin_speed / r.speed, ratio), 0.0, 1e-3)
+      << "spin-up while sliding";
 }
 
 } // namespace
