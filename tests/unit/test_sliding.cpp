@@ -4,9 +4,10 @@
 // rolling torque acts from the start), for both sizes.
 //
 // Settling: the sphere starts at its static Hertz overlap delta_s = (m g / K)^(2/3) under its own
-// weight, with zero vertical velocity, so there is no bounce; only the first half-kick (taken with
-// the zero initial force) perturbs it, by g dt / 2 = 5e-5 m/s, and the normal damping removes that
-// within a few normal periods.
+// weight, with zero vertical velocity, so there is no bounce (the forces of the initial state are
+// evaluated before the first half-kick, Simulation::prime_forces); what is left of the transient
+// (the overlap is the static one only to round-off) the normal damping removes within a few
+// normal periods.
 //
 // Measurement: straight lines are fitted to v(t) in the sliding phase and in the rolling phase
 // (away from the transition, where the Mindlin spring engages over a few tangential periods) and
