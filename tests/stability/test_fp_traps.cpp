@@ -8,8 +8,15 @@
 #include <csignal>
 #include <cstdlib>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderAsan = true;
+#else
+constexpr bool kUnderAsan = false;
+#endif
 
 // volatile: the compiler must not fold the operation at compile time.
 volatile double zero = 0.0, one = 1.0, huge = 1e300, minus_one = -1.0;
@@ -21,14 +28,21 @@ volatile double zero = 0.0, one = 1.0, huge = 1e300, minus_one = -1.0;
   std::_Exit(0); // not trapped
 }
 
+// Died of SIGFPE: killed by the signal, or, under AddressSanitizer (whose SIGFPE handler reports
+// "FPE" and exits with status 1), that report.
+constexpr const char* kFpeReport = kUnderAsan ? "AddressSanitizer: FPE" : "";
+bool died_of_fpe(int status) {
+  return (WIFSIGNALED(status) && WTERMSIG(status) == SIGFPE) ||
+         (WIFEXITED(status) && WEXITSTATUS(status) == 1 && kUnderAsan);
+}
+
 } // namespace
 
 TEST(FpTraps, DivisionByZeroInvalidAndOverflowRaiseSigfpe) {
-  EXPECT_EXIT(trapped_then([] { return one / zero; }), testing::KilledBySignal(SIGFPE), "");
-  EXPECT_EXIT(trapped_then([] { return zero / zero; }), testing::KilledBySignal(SIGFPE), "");
-  EXPECT_EXIT(trapped_then([] { return std::sqrt(minus_one); }), testing::KilledBySignal(SIGFPE),
-              "");
-  EXPECT_EXIT(trapped_then([] { return huge * huge; }), testing::KilledBySignal(SIGFPE), "");
+  EXPECT_EXIT(trapped_then([] { return one / zero; }), died_of_fpe, kFpeReport);
+  EXPECT_EXIT(trapped_then([] { return zero / zero; }), died_of_fpe, kFpeReport);
+  EXPECT_EXIT(trapped_then([] { return std::sqrt(minus_one); }), died_of_fpe, kFpeReport);
+  EXPECT_EXIT(trapped_then([] { return huge * huge; }), died_of_fpe, kFpeReport);
 }
 
 TEST(FpTraps, OrdinaryArithmeticIsNotTrapped) {
