@@ -10,7 +10,7 @@
 # runs `segdem run DECK --resume OUT`, which picks the newest valid checkpoint in OUT.
 #
 #SBATCH --job-name=segdem
-#SBATCH --ntasks=16                  # MPI ranks
+#SBATCH --ntasks=8                   # MPI ranks: about one per 10,000 particles (docs/scaling.md)
 #SBATCH --cpus-per-task=1
 #SBATCH --time=12:00:00
 #SBATCH --signal=USR1@300            # USR1 to every rank 300 s before the limit: checkpoint, exit

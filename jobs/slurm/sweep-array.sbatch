@@ -21,7 +21,7 @@
 # folder exists continues with `segdem run DECK --resume OUT`.
 #
 #SBATCH --job-name=segdem-sweep
-#SBATCH --ntasks=16                  # MPI ranks per case
+#SBATCH --ntasks=8                   # MPI ranks per case: about one per 10,000 particles
 #SBATCH --cpus-per-task=1
 #SBATCH --time=12:00:00
 #SBATCH --signal=USR1@300            # USR1 to every rank 300 s before the limit: checkpoint, exit
