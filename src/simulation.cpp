@@ -589,7 +589,11 @@ void Simulation::balance() {
   {
     ScopedPhase t(timers_, Phase::Balance);
     sample = balancer_.measure(comm_, dec_, p_, step_);
-    owner = balancer_.propose(comm_, dec_, p_, sample, event);
+    double step_clock = 0; // seconds of stepping so far: every phase but output and balancing
+    for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
+      if (k != static_cast<int>(Phase::Output) && k != static_cast<int>(Phase::Balance))
+        step_clock += timers_.seconds(static_cast<Phase>(k));
+    owner = balancer_.propose(comm_, dec_, p_, sample, step_clock, event);
   }
   last_sample_ = sample;
   ++balance_checks_;
@@ -733,6 +737,7 @@ void Simulation::restore(std::int64_t step, ParticleId next_id, std::int64_t exp
   clear_lists();
   store_.stash_records(p_, records);
   step_ = step;
+  balancer_.restart_at(step); // the gain's horizon counts from the resume, not from step 0
   next_id_ = next_id;
   expected_ = expected;
   feed_.state() = feed;

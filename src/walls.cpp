@@ -24,8 +24,11 @@ std::optional<WallContact> plane_contact(const PlaneWall& w, const Vec3& x, doub
   const Vec3 in_plane = rel - s * w.normal;
   const double rho = in_plane.norm();
   if (rho >= w.inner_radius && rho <= w.outer_radius) return WallContact{-w.normal, r - s};
-  // Beyond an edge of the annulus: the contact is with the rim, the nearest edge circle (it
-  // meets the face contact continuously where the centre's projection crosses the edge).
+  // Beyond an edge of the annulus: the contact is with the rim, the nearest edge circle. On the
+  // particle side (s >= 0) it meets the face contact continuously where the centre's projection
+  // crosses the edge. Behind the plane the face is one-sided (it pushes the centre back out), so
+  // a centre behind the plane crossing the edge sees the contact flip: a thin plate approached
+  // from behind is not modelled.
   const double edge = rho < w.inner_radius ? w.inner_radius : w.outer_radius;
   const Vec3 e_r = rho > 0 ? Vec3(in_plane / rho) : any_perpendicular(w.normal);
   const Vec3 d = (w.point + edge * e_r) - x;

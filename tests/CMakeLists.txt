@@ -6,6 +6,11 @@ include(GoogleTest)
 set(SEGDEM_MPI_TEST_ENV
     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;PRTE_MCA_rmaps_default_mapping_policy=:oversubscribe;HDF5_USE_FILE_LOCKING=FALSE")
 
+# gtest_discover_tests (CMake 3.25) hands its PROPERTIES to set_tests_properties element by
+# element, so a list value keeps only its first element and the rest become stray property
+# names ("LABELS unit;io TIMEOUT 300" lost its label io and its TIMEOUT). Discovered tests
+# therefore get one label each, and of this environment only its first variable; tools/test
+# exports the whole environment for the suite.
 # A plain GoogleTest executable, one ctest case per TEST.
 function(segdem_unit_test name)
   add_executable(${name} ${ARGN})

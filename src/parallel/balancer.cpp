@@ -56,19 +56,18 @@ BalanceSample Balancer::measure(const Comm& comm, const Decomposition& dec, cons
 
 std::optional<std::vector<int>> Balancer::propose(const Comm& comm, const Decomposition& dec,
                                                   const Particles& p, const BalanceSample& sample,
-                                                  RebalanceEvent& event) {
+                                                  double step_clock, RebalanceEvent& event) {
   event = RebalanceEvent{};
   event.step = -1;
-  // Wall seconds per step since the last check, on this rank's clock (rank 0's decides): what a
-  // step really costs on this machine, oversubscribed or not, in the units the cost is in.
-  const auto now = std::chrono::steady_clock::now();
+  // Seconds per step since the last check on this rank's step clock (rank 0's decides): what a
+  // step costs on this machine, in the units the cost is in. (Oversubscribed, the step time
+  // follows the total work more than the slowest rank's, so the saving is overstated there.)
   const double seconds_per_step =
       last_check_step_ >= 0 && sample.step > last_check_step_
-          ? std::chrono::duration<double>(now - last_check_time_).count() /
-                static_cast<double>(sample.step - last_check_step_)
+          ? (step_clock - last_check_clock_) / static_cast<double>(sample.step - last_check_step_)
           : -1.0;
   last_check_step_ = sample.step;
-  last_check_time_ = now;
+  last_check_clock_ = step_clock;
   // Every rank holds the same sample (all-gathered), so every rank takes the same branch here.
   if (spec_.method == BalanceMethod::Static || comm.size() == 1) return std::nullopt;
   if (sample.imbalance <= spec_.threshold) return std::nullopt;

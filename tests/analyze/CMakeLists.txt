@@ -4,7 +4,7 @@
 add_executable(test_analyze_lib test_analyze_lib.cpp)
 target_link_libraries(test_analyze_lib PRIVATE segdem_analyze_lib GTest::gtest GTest::gtest_main)
 target_include_directories(test_analyze_lib PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
-gtest_discover_tests(test_analyze_lib PROPERTIES LABELS "unit;analyze" TIMEOUT 120
+gtest_discover_tests(test_analyze_lib PROPERTIES LABELS "unit" TIMEOUT 120
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
 add_test(NAME analyze_runs

@@ -8,7 +8,7 @@ function(segdem_io_test name)
   target_link_libraries(${name} PRIVATE segdem_mpi_gtest_main segdem_merge_lib)
   target_compile_definitions(${name} PRIVATE SEGDEM_MERGE_EXE="$<TARGET_FILE:segdem-merge>")
   add_dependencies(${name} segdem-merge)
-  gtest_discover_tests(${name} PROPERTIES LABELS "unit;io" TIMEOUT 300
+  gtest_discover_tests(${name} PROPERTIES LABELS "io" TIMEOUT 300
                        ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -125,9 +125,12 @@ void print(const Figures& f) {
   std::printf("rebuild cost                   %10.2f   force passes per rebuild "
               "((migrate+ghost build+lists) / (pair+wall+gather))\n",
               f.rebuild_cost_force_passes);
-  std::printf("work model                     %10.1f   ns per particle + %.1f ns per contact end "
-              "(the balancer's b and c fitted to this profile; 1 rank is the calibration)\n",
-              f.model_particle_ns, f.model_contact_ns);
+  // Not for the settle/fill window: its particle and contact counts are those of its last step.
+  if (f.label != "settle/fill phase")
+    std::printf("work model                     %10.1f   ns per particle + %.1f ns per contact "
+                "end (the balancer's b and c fitted to this profile; 1 rank is the "
+                "calibration)\n",
+                f.model_particle_ns, f.model_contact_ns);
   std::printf("phase profile (max over ranks, ns per particle-step):\n");
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
     std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)), f.phase_ns[k]);

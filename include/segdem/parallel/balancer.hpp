@@ -12,7 +12,6 @@
 #include "segdem/particles.hpp"
 #include "segdem/scene.hpp"
 
-#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -70,9 +69,17 @@ public:
                         std::int64_t step) const;
   // Collective: after measure(), a better cell -> rank map, or nullopt. `event` is filled when a
   // repartition was computed (event.step < 0 otherwise: nothing was tried).
+  // `step_clock` is this rank's cumulative seconds of stepping (the phase timers without output
+  // and balancing): its growth between two calls over the steps between them is the measured
+  // step time of the gain test (rank 0's is the one used).
   std::optional<std::vector<int>> propose(const Comm& comm, const Decomposition& dec,
                                           const Particles& p, const BalanceSample& sample,
-                                          RebalanceEvent& event);
+                                          double step_clock, RebalanceEvent& event);
+  // After a resume at `step`: the current map starts serving there, no interval is measured yet.
+  void restart_at(std::int64_t step) {
+    last_change_step_ = step;
+    last_check_step_ = -1;
+  }
   // The measured seconds of the last applied rebalance (max over ranks): the cost the next
   // decision weighs the predicted gain against.
   void note_cost(double seconds) { last_cost_seconds_ = seconds; }
@@ -83,8 +90,8 @@ private:
   std::int64_t last_attempt_step_ = -1;
   std::int64_t last_change_step_ = 0; // when the current map was installed (0: the start)
   double last_cost_seconds_ = -1;     // < 0: none measured yet
-  std::int64_t last_check_step_ = -1; // the step and time of the last propose(), for the
-  std::chrono::steady_clock::time_point last_check_time_{}; // measured seconds per step
+  std::int64_t last_check_step_ = -1; // the step and step clock of the last propose(), for
+  double last_check_clock_ = 0;       // the measured seconds per step
 };
 
 } // namespace segdem

@@ -61,7 +61,9 @@ struct MetisOptions {
   int seed = 42;       // METIS_OPTION_SEED: a fixed seed makes the map reproducible
   int ncuts = 4;       // METIS_OPTION_NCUTS: best of this many partitionings
   int niter = 10;      // METIS_OPTION_NITER: refinement iterations
-  bool contig = true;  // METIS_OPTION_CONTIG: each part one connected blob of cells
+  bool contig = true;  // METIS_OPTION_CONTIG: each part one connected blob of graph vertices
+                       // (of cells, but for a contracted block whose far cells the bed's
+                       // neighbourhood splits: those pieces share one part)
   bool minconn = true; // METIS_OPTION_MINCONN: fewer neighbouring parts, fewer messages
   // With particle counts (halo_weight) given: cells more than one cell away from every particle
   // are contracted into one vertex per block of coarsen_block^3 cells (< 2: none). On a hopper
@@ -77,11 +79,11 @@ struct MetisOptions {
 // Edge weights: 1, or, if halo_weight (per cell, e.g. particles) is given, 1 + llround((h_i +
 // h_j)*scale'): cutting edge i-j sends i's particles one way and j's the other. ubvec is the
 // allowed max/mean load (e.g. 1.03). Never throws on a METIS failure: ok = false and note names the
-// return code. n_parts == 1 is answered without calling METIS. Cost: seconds, not milliseconds, on
-// hopper grids. The paper cone's 40x40x66 grid at t = 0.5 s (4,000 particles), 64 parts, CPU
-// time: 1.6 s with halo_weight and ncuts 1, 5 s with ncuts 4; with unit edge weights 12 s and 45 s
-// and a worse map (CONTIG over a mostly empty grid). So pass halo_weight, and consider ncuts = 1
-// when rebalancing often.
+// return code. n_parts == 1 is answered without calling METIS. Cost: with halo_weight (and so the
+// contracted empty space) and ncuts 1, 5-13 ms per call on the paper cone's grid at 4 parts and
+// up to 3.4 s at 256 parts on a 30k-particle bed (docs/balance.md, docs/scaling.md); with unit
+// edge weights and no contraction, seconds on hopper grids (up to 12 s) and a worse map (CONTIG
+// over a mostly empty grid). So pass halo_weight, and consider ncuts = 1 when rebalancing often.
 MetisResult metis_partition(const CellGrid& grid, const std::vector<double>& weight,
                             const std::vector<double>* halo_weight, int n_parts, double ubvec,
                             int seed);
