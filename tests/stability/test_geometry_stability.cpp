@@ -384,17 +384,13 @@ struct RimCrossing {
   double f_face = 0; // wall force / m g while rolling on the face, just before the rim
 };
 
-// Species sp starts at rest 0.3 mm (foot to rim) up the cone face, at its static overlap, and
-// rolls down over the open outlet's rim. The wall force is the net force less the weight (the
-// sphere touches nothing else). Sampled from 3 ms on (past the start's settling) until 1 ms
-// after the sphere has left the rim.
-RimCrossing cross_rim(int sp, double dt) {
-  const double r = phys::radius(sp), m = phys::mass(sp);
-  const Vec3 g(0, 0, -phys::kG0);
-  Scene s = hopper_scene(dt, g, {hopper_cone()});
-  const double overlap = phys::static_overlap(sp, m * phys::kG0 * cone_inward().z());
-  s.particles = {scenes::particle(sp, Vec3(kConeR0, 0, 0) + 0.3e-3 * cone_up() +
-                                          (r - overlap) * cone_inward())};
+// Steps the one-sphere scene `s` (species sp, under gravity g) and samples the wall force (the
+// net force less the weight: the sphere touches nothing else) every step, from 3 ms on (past the
+// start's settling) until 1 ms after the sphere has left the wall. `at_edge(x)` says when the
+// sphere's foot has reached the edge, where its contact becomes the rim's.
+template <class AtEdge>
+RimCrossing follow_crossing(const Scene& s, int sp, const Vec3& g, double dt, AtEdge at_edge) {
+  const double m = phys::mass(sp);
   Simulation sim(s, Comm());
   RimCrossing o;
   Vec3 f_prev = Vec3::Zero();
@@ -404,7 +400,7 @@ RimCrossing cross_rim(int sp, double dt) {
     sim.step();
     const Particles& p = sim.particles();
     const Vec3 f_wall = p.f[0] - m * g;
-    if (o.t_rim < 0 && cone_foot(p.x[0]) <= 0) {
+    if (o.t_rim < 0 && at_edge(p.x[0])) {
       o.t_rim = sim.time();
       o.v_rim = p.v[0].norm();
       o.f_face = f_prev.norm() / (m * phys::kG0);
@@ -424,10 +420,21 @@ RimCrossing cross_rim(int sp, double dt) {
   return o;
 }
 
+// Species sp starts at rest 0.3 mm (foot to rim) up the cone face, at its static overlap, and
+// rolls down over the open outlet's rim.
+RimCrossing cross_rim(int sp, double dt) {
+  const double r = phys::radius(sp), m = phys::mass(sp);
+  const Vec3 g(0, 0, -phys::kG0);
+  Scene s = hopper_scene(dt, g, {hopper_cone()});
+  const double overlap = phys::static_overlap(sp, m * phys::kG0 * cone_inward().z());
+  s.particles = {scenes::particle(sp, Vec3(kConeR0, 0, 0) + 0.3e-3 * cone_up() +
+                                          (r - overlap) * cone_inward())};
+  return follow_crossing(s, sp, g, dt, [](const Vec3& x) { return cone_foot(x) <= 0; });
+}
+
 // Species sp on a horizontal annulus (hole of radius 5 mm around the origin), gravity tilted
 // 10 degrees toward the hole, starting at rest 0.3 mm (foot to edge) out from the edge at its
-// static overlap. The same sampling as cross_rim; the rim is reached when the foot (the
-// centre's projection) passes the edge.
+// static overlap; the edge is reached when the foot (the centre's projection) passes it.
 RimCrossing cross_annulus_edge(int sp, double dt) {
   constexpr double kHole = 5e-3;
   const double r = phys::radius(sp), m = phys::mass(sp);
@@ -439,33 +446,37 @@ RimCrossing cross_annulus_edge(int sp, double dt) {
   Scene s = hopper_scene(dt, g, {{"ring", ring}});
   const double overlap = phys::static_overlap(sp, m * phys::kG0 * std::cos(tilt));
   s.particles = {scenes::particle(sp, Vec3(kHole + 0.3e-3, 0, r - overlap))};
-  Simulation sim(s, Comm());
-  RimCrossing o;
-  Vec3 f_prev = Vec3::Zero();
-  bool touching_before = true;
-  const auto max_steps = static_cast<std::int64_t>(0.1 / dt);
-  for (std::int64_t k = 0; k < max_steps; ++k) {
-    sim.step();
-    const Particles& p = sim.particles();
-    const Vec3 f_wall = p.f[0] - m * g;
-    if (o.t_rim < 0 && std::hypot(p.x[0].x(), p.x[0].y()) <= kHole) {
-      o.t_rim = sim.time();
-      o.v_rim = p.v[0].norm();
-      o.f_face = f_prev.norm() / (m * phys::kG0);
+  return follow_crossing(s, sp, g, dt,
+                         [](const Vec3& x) { return std::hypot(x.x(), x.y()) <= kHole; });
+}
+
+// H8a/H8c's check for both species: at the paper's step the largest step change of the wall
+// force stays below bound[species], and it shrinks by more than 3.5x with a 4x smaller step
+// (from dt = 1e-5 s to 2.5e-6 s), which a jump would not.
+void expect_continuous_crossing(const char* tag, RimCrossing (*cross)(int, double),
+                                const double (&bound)[2]) {
+  constexpr double kShrink = 3.5;
+  for (int sp : {0, 1}) {
+    double jump[3] = {0, 0, 0};
+    const double dts[3] = {kPaperDt, kDeckDt, kDeckDt / 4};
+    for (int k = 0; k < 3; ++k) {
+      const RimCrossing c = cross(sp, dts[k]);
+      jump[k] = c.jump;
+      std::printf("%s species %d, dt = %.2e s: edge reached at %.3f ms at %.3f m/s (face force "
+                  "%.3f m g), left at %.3f ms; largest step change of the wall force %.3e m g at "
+                  "%.3f ms\n",
+                  tag, sp, dts[k], c.t_rim * 1e3, c.v_rim, c.f_face, c.t_off * 1e3, c.jump,
+                  c.jump_t * 1e3);
+      EXPECT_GT(c.t_rim, 0) << tag << ": the sphere must reach the edge";
+      EXPECT_GT(c.t_off, c.t_rim) << tag << ": and roll over it before it leaves";
     }
-    if (o.t_off < 0 && touching_before && p.contacts[0] == 0) o.t_off = sim.time();
-    if (k > 0 && sim.time() > 3e-3) {
-      const double j = (f_wall - f_prev).norm() / (m * phys::kG0);
-      if (j > o.jump) {
-        o.jump = j;
-        o.jump_t = sim.time();
-      }
-    }
-    touching_before = p.contacts[0] > 0;
-    f_prev = f_wall;
-    if (o.t_off > 0 && sim.time() > o.t_off + 1e-3) break;
+    const double shrink = jump[1] / jump[2];
+    std::printf("%s species %d: largest step change %.3e m g at the paper's step (bound %.0e); "
+                "4x smaller step: %.2fx smaller change (bound > %.1f)\n",
+                tag, sp, jump[0], bound[sp], shrink, kShrink);
+    EXPECT_LT(jump[0], bound[sp]) << tag << " species " << sp;
+    EXPECT_GT(shrink, kShrink) << tag << " species " << sp << ": a jump does not shrink with dt";
   }
-  return o;
 }
 
 struct CornerRest {
@@ -585,57 +596,13 @@ TEST(StabilityH8, WallForceIsContinuousOverTheOutletRim) {
   // Measured at the paper's step: 4.10e-2 m g (small) and 7.98e-3 m g (large), 90 us after the
   // foot passes the rim, while the sphere tips over it; the change shrinks 4.03x and 4.01x from
   // dt = 1e-5 s to 2.5e-6 s. A lost rim contact drops the face force, 0.6 m g, in one step.
-  const double bound[2] = {5e-2, 1e-2};
-  constexpr double kShrink = 3.5;
-  for (int sp : {0, 1}) {
-    double jump[3] = {0, 0, 0};
-    const double dts[3] = {kPaperDt, kDeckDt, kDeckDt / 4};
-    for (int k = 0; k < 3; ++k) {
-      const RimCrossing c = cross_rim(sp, dts[k]);
-      jump[k] = c.jump;
-      std::printf("H8a species %d, dt = %.2e s: rim reached at %.3f ms at %.3f m/s (face force "
-                  "%.3f m g), left at %.3f ms; largest step change of the wall force %.3e m g at "
-                  "%.3f ms\n",
-                  sp, dts[k], c.t_rim * 1e3, c.v_rim, c.f_face, c.t_off * 1e3, c.jump,
-                  c.jump_t * 1e3);
-      EXPECT_GT(c.t_rim, 0) << "the sphere must reach the rim";
-      EXPECT_GT(c.t_off, c.t_rim) << "and roll over it before it leaves";
-    }
-    const double shrink = jump[1] / jump[2];
-    std::printf("H8a species %d: largest step change %.3e m g at the paper's step (bound %.0e); "
-                "4x smaller step: %.2fx smaller change (bound > %.1f)\n",
-                sp, jump[0], bound[sp], shrink, kShrink);
-    EXPECT_LT(jump[0], bound[sp]) << "species " << sp;
-    EXPECT_GT(shrink, kShrink) << "species " << sp << ": a jump does not shrink with dt";
-  }
+  expect_continuous_crossing("H8a", cross_rim, {5e-2, 1e-2});
 }
 
 TEST(StabilityH8, WallForceIsContinuousOverTheEdgeOfAnAnnulus) {
   // Measured at the paper's step: 7.10e-3 m g (small) and 2.57e-3 m g (large); the change shrinks
   // 4.03x and 4.00x from dt = 1e-5 s to 2.5e-6 s. Without the edge contact: ~1 m g, no shrink.
-  const double bound[2] = {1e-2, 4e-3};
-  constexpr double kShrink = 3.5;
-  for (int sp : {0, 1}) {
-    double jump[3] = {0, 0, 0};
-    const double dts[3] = {kPaperDt, kDeckDt, kDeckDt / 4};
-    for (int k = 0; k < 3; ++k) {
-      const RimCrossing c = cross_annulus_edge(sp, dts[k]);
-      jump[k] = c.jump;
-      std::printf("H8c species %d, dt = %.2e s: edge reached at %.3f ms at %.3f m/s (face force "
-                  "%.3f m g), left at %.3f ms; largest step change of the wall force %.3e m g at "
-                  "%.3f ms\n",
-                  sp, dts[k], c.t_rim * 1e3, c.v_rim, c.f_face, c.t_off * 1e3, c.jump,
-                  c.jump_t * 1e3);
-      EXPECT_GT(c.t_rim, 0) << "the sphere must reach the edge";
-      EXPECT_GT(c.t_off, c.t_rim) << "and roll over it before it leaves";
-    }
-    const double shrink = jump[1] / jump[2];
-    std::printf("H8c species %d: largest step change %.3e m g at the paper's step (bound %.0e); "
-                "4x smaller step: %.2fx smaller change (bound > %.1f)\n",
-                sp, jump[0], bound[sp], shrink, kShrink);
-    EXPECT_LT(jump[0], bound[sp]) << "species " << sp;
-    EXPECT_GT(shrink, kShrink) << "species " << sp << ": a jump does not shrink with dt";
-  }
+  expect_continuous_crossing("H8c", cross_annulus_edge, {1e-2, 4e-3});
 }
 
 TEST(StabilityH8, SphereInTheConePlateCornerComesToRestAndStays) {

@@ -28,6 +28,7 @@ constexpr std::int64_t kMaxSteps = 1'000'000'000'000; // far beyond any benchmar
 // The figures of one measured window (settle/fill or timed), as printed and as JSON.
 struct Figures {
   std::string label;
+  bool timed = true; // false for the settle/fill window, whose counts are its last step's
   std::int64_t particles = 0, steps = 0, rebuilds = 0, relists = 0; // full, movers only
   std::int64_t handovers = 0; // particles that changed owner at re-listings (all ranks)
   int ranks = 1;
@@ -125,8 +126,7 @@ void print(const Figures& f) {
   std::printf("rebuild cost                   %10.2f   force passes per rebuild "
               "((migrate+ghost build+lists) / (pair+wall+gather))\n",
               f.rebuild_cost_force_passes);
-  // Not for the settle/fill window: its particle and contact counts are those of its last step.
-  if (f.label != "settle/fill phase")
+  if (f.timed) // the settle/fill window's particle and contact counts are its last step's
     std::printf("work model                     %10.1f   ns per particle + %.1f ns per contact "
                 "end (the balancer's b and c fitted to this profile; 1 rank is the "
                 "calibration)\n",
@@ -209,9 +209,11 @@ int main(int argc, char** argv) {
       const double settle_wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::vector<Figures> windows;
-      if (settle > 0)
+      if (settle > 0) {
         windows.push_back(
             measure(sim, comm, PhaseTimers{}, 0, 0, 0, settle_wall, settle, "settle/fill phase"));
+        windows.back().timed = false;
+      }
       const PhaseTimers before = sim.timers();
       const std::int64_t rebuilds_before = sim.rebuilds(), relists_before = sim.relists();
       const std::int64_t handovers_before = comm.sum(sim.handovers_at_relists());
