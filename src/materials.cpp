@@ -73,7 +73,9 @@ void finish(const ContactSpec& law, PairConstants& p) {
   const double cn = law.normal == NormalModel::HertzDamped ? law.cn : 0.0;
   p.damp_n = cn * std::sqrt(law.damping_root * p.m_eff * p.e_eff * std::sqrt(p.r_eff));
   p.slip_ratio = p.mu * p.e_eff / (4.0 * p.g_eff);
-  p.damp_t = law.ct * std::sqrt(6.0 * p.mu * p.m_eff);
+  // Both: c_t times critical damping 2 sqrt(m* k_t) of the tangent stiffness (physics.md 1.4).
+  p.damp_t = law.tangential == TangentialModel::Linear ? 2.0 * law.ct * std::sqrt(p.m_eff)
+                                                       : law.ct * std::sqrt(6.0 * p.mu * p.m_eff);
   if (law.rolling == RollingModel::Off) p.rolling_length = 0;
 }
 

@@ -615,12 +615,13 @@ void Simulation::balance() {
 void Simulation::compute_forces() {
   ForceStats fs;
   const double dt = scene_.time.dt;
-  const bool rigid = scene_.contact.wall_material == WallMaterial::Rigid;
+  const bool arm_full_overlap = wall_arm_is_full_overlap(scene_.contact);
   std::visit(
       [&](const auto& law) {
         {
           ScopedPhase t(timers_, Phase::WallForces);
-          compute_wall_forces(law, materials_, p_, scene_.walls, rigid, walls_, store_, dt, fs);
+          compute_wall_forces(law, materials_, p_, scene_.walls, arm_full_overlap, walls_, store_,
+                              dt, fs);
         }
         pair_pass(law, materials_, p_, pairs_, gather_, walls_, store_, touch_, scene_.gravity, dt,
                   kernel_, fs, [&](PairPassPart part, const auto& f) {

@@ -184,7 +184,7 @@ void for_each_pair_block(const PairList& pairs, std::size_t n_owned, std::size_t
 
 template <class Law>
 void compute_wall_forces(const Law& law, const MaterialTable& mat, const Particles& p,
-                         const std::vector<WallSpec>& walls, bool rigid_walls, WallList& list,
+                         const std::vector<WallSpec>& walls, bool arm_full_overlap, WallList& list,
                          ContactStore& store, double dt, ForceStats& stats) {
   // Contact geometry first: it decides which candidates touch (and so hold history).
   list.touching.clear();
@@ -211,8 +211,9 @@ void compute_wall_forces(const Law& law, const MaterialTable& mat, const Particl
     kin.n = lanes(list.normal[t]);
     kin.delta = list.overlap[t];
     // The contact point sits mid-overlap for a wall of the particles' material (both deform
-    // alike) and on the undeformed wall surface for a rigid wall.
-    kin.arm_i = p.radius[i] - (rigid_walls ? kin.delta : 0.5 * kin.delta);
+    // alike) and on the undeformed wall surface for a rigid wall (contact.wall_arm may choose
+    // either for any wall).
+    kin.arm_i = p.radius[i] - (arm_full_overlap ? kin.delta : 0.5 * kin.delta);
     kin.arm_j = 0;
     kin.u = lanes(p.v[i]) + cross(kin.arm_i * lanes(p.omega[i]), kin.n);
     kin.w_rel = lanes(p.omega[i]);

@@ -21,7 +21,8 @@ struct PairConstantsT {
   T damp_n{};         // cn * sqrt(C m* E* sqrt(R*)): F_dn = damp_n * delta^0.25 * u_n
   T mu{};             // sliding friction
   T slip_ratio{};     // delta_t,max / delta_n = mu E*/(4 G*)
-  T damp_t{};         // ct * sqrt(6 mu m*): F_dt = damp_t * sqrt(F_cn sqrt(1-x)/dtmax) u_t
+  T damp_t{};         // ct * sqrt(6 mu m*): F_dt = damp_t * sqrt(F_cn sqrt(1-x)/dtmax) u_t;
+                      // linear spring: 2 ct sqrt(m*), F_dt = damp_t * sqrt(k_t) u_t
   T rolling_length{}; // mu_r, metres
   T i_eff{};          // (1/I_a + 1/I_b)^-1, or I_a for a wall
 };

@@ -24,13 +24,17 @@ struct SpeciesSpec {
 
 // Effects on demand: each contact-law part is named in the deck and chosen once at set-up.
 enum class NormalModel { Hertz, HertzDamped };
-enum class TangentialModel { Off, Mindlin };
+// Linear: the history spring of most DEM codes (k_t = 8 G* a, Coulomb cap; physics.md 8.3).
+enum class TangentialModel { Off, Mindlin, Linear };
 enum class RollingModel { Off, ConstantTorque };
 // Which length 0.025 d means for a mixed pair (physics.md 1.5). Walls always use the particle's d.
 enum class RollingPairRule { ReducedDiameter, MeanDiameter };
 enum class WallMaterial { SameAsParticles, Rigid };
 // Normal force used in the Coulomb cap and the rolling torque (physics.md 1.4, 8.2).
 enum class FrictionNormal { Elastic, Clamped };
+// Lever arm of a wall contact: by the wall material (R - delta rigid, R - delta/2 same), or
+// either one whatever the material (an open choice of Table 1, studied in Table B).
+enum class WallArm { Material, RMinusDelta, RMinusHalfDelta };
 
 struct ContactSpec {
   NormalModel normal = NormalModel::HertzDamped;
@@ -47,8 +51,18 @@ struct ContactSpec {
   double rolling_coefficient_pp = 0.025; // mu_r / d for particle pairs
   double rolling_coefficient_pw = 0.025; // mu_r / d for particle-wall
   RollingPairRule rolling_pair_rule = RollingPairRule::ReducedDiameter;
+  // The rolling torque's normal force: F_cn, or max(F_n, 0) (physics.md 1.5).
+  FrictionNormal rolling_normal = FrictionNormal::Elastic;
+  bool rolling_remove_twist = true; // rolling torque from omega_rel minus its twist about n
   WallMaterial wall_material = WallMaterial::SameAsParticles;
+  WallArm wall_arm = WallArm::Material;
 };
+
+// Whether a wall contact's lever arm is R - delta (else R - delta/2).
+inline bool wall_arm_is_full_overlap(const ContactSpec& c) {
+  return c.wall_arm == WallArm::RMinusDelta ||
+         (c.wall_arm == WallArm::Material && c.wall_material == WallMaterial::Rigid);
+}
 
 // Plane through `point` with unit `normal` pointing to the particle side. Optional annulus bounds
 // (distance of the contact point from `point` in the plane) make it a disc or a ring.

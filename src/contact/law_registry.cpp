@@ -13,7 +13,15 @@ const char* name(NormalModel m) {
   return m == NormalModel::Hertz ? "hertz" : "hertz_damped";
 }
 const char* name(TangentialModel m) {
-  return m == TangentialModel::Off ? "off" : "mindlin";
+  switch (m) {
+  case TangentialModel::Off:
+    return "off";
+  case TangentialModel::Mindlin:
+    return "mindlin";
+  case TangentialModel::Linear:
+    return "linear";
+  }
+  return "?";
 }
 const char* name(RollingModel m) {
   return m == RollingModel::Off ? "off" : "constant_torque";
@@ -25,6 +33,8 @@ AnyContactLaw with_options(const ContactSpec& spec) {
   law.options.clamp_normal = spec.clamp_normal;
   law.options.rescale_history = spec.rescale_history;
   law.options.friction_uses_clamped = spec.friction_normal == FrictionNormal::Clamped;
+  law.options.rolling_uses_clamped = spec.rolling_normal == FrictionNormal::Clamped;
+  law.options.rolling_remove_twist = spec.rolling_remove_twist;
   return law;
 }
 } // namespace
@@ -46,7 +56,8 @@ ContactSpec models_of() {
   static_assert(std::is_same_v<N, NormalHertzPolicy> || std::is_same_v<N, NormalHertzDampedPolicy>,
                 "models_of: name the new normal policy's NormalModel");
   static_assert(std::is_same_v<T, TangentialOffPolicy> ||
-                    std::is_same_v<T, TangentialMindlinPolicy>,
+                    std::is_same_v<T, TangentialMindlinPolicy> ||
+                    std::is_same_v<T, TangentialLinearPolicy>,
                 "models_of: name the new tangential policy's TangentialModel");
   static_assert(std::is_same_v<R, RollingOffPolicy> ||
                     std::is_same_v<R, RollingConstantTorquePolicy>,
@@ -55,9 +66,9 @@ ContactSpec models_of() {
   s.normal = std::is_same_v<typename Law::NormalPolicy, NormalHertzDampedPolicy>
                  ? NormalModel::HertzDamped
                  : NormalModel::Hertz;
-  s.tangential = std::is_same_v<typename Law::TangentialPolicy, TangentialMindlinPolicy>
-                     ? TangentialModel::Mindlin
-                     : TangentialModel::Off;
+  s.tangential = std::is_same_v<T, TangentialMindlinPolicy>  ? TangentialModel::Mindlin
+                 : std::is_same_v<T, TangentialLinearPolicy> ? TangentialModel::Linear
+                                                             : TangentialModel::Off;
   s.rolling = std::is_same_v<typename Law::RollingPolicy, RollingConstantTorquePolicy>
                   ? RollingModel::ConstantTorque
                   : RollingModel::Off;
@@ -106,8 +117,8 @@ std::string compiled_laws() {
 std::string unsupported_law_message(const ContactSpec& spec) {
   std::string why;
   if (spec.rolling != RollingModel::Off && spec.tangential == TangentialModel::Off)
-    why = " (rolling friction needs tangential friction: set contact.tangential = \"mindlin\" or "
-          "contact.rolling.model = \"off\")";
+    why = " (rolling friction needs tangential friction: set contact.tangential = \"mindlin\" "
+          "(or \"linear\") or contact.rolling.model = \"off\")";
   return "the contact law " + describe(spec) + " is not one of the compiled laws" + why +
          "; compiled: " + compiled_laws();
 }

@@ -103,6 +103,8 @@ void read_rolling(const Table& contact, ContactSpec& c) {
   c.rolling_coefficient_pp = t.real("coefficient_pp", coefficient, 0.025);
   c.rolling_coefficient_pw = t.real("coefficient_pw", coefficient, 0.025);
   c.rolling_pair_rule = t.choice("pair_rule", kRollingPairRules, RollingPairRule::ReducedDiameter);
+  c.rolling_normal = t.choice("normal_force", kFrictionNormals, FrictionNormal::Elastic);
+  c.rolling_remove_twist = t.boolean("remove_twist", true);
 }
 
 void read_contact(const Table& root, Scene& s) {
@@ -124,6 +126,7 @@ void read_contact(const Table& root, Scene& s) {
   c.rescale_history = t.boolean("rescale_history", false);
   c.friction_normal = t.choice("friction_normal", kFrictionNormals, FrictionNormal::Elastic);
   c.wall_material = t.choice("wall_material", kWallMaterials, WallMaterial::SameAsParticles);
+  c.wall_arm = t.choice("wall_arm", kWallArms, WallArm::Material);
   read_rolling(t, c);
   // `check` refuses what `run` cannot build (the law is chosen from the registry at set-up).
   if (!is_compiled_law(c))

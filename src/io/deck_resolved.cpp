@@ -103,11 +103,14 @@ void write_contact(Writer& w, const ContactSpec& c) {
   w.key("rescale_history", boolean(c.rescale_history));
   w.key("friction_normal", choice(kFrictionNormals, c.friction_normal));
   w.key("wall_material", choice(kWallMaterials, c.wall_material));
+  w.key("wall_arm", choice(kWallArms, c.wall_arm));
   w.section("[contact.rolling]");
   w.key("model", choice(kRollingModels, c.rolling));
   w.key("coefficient_pp", number(c.rolling_coefficient_pp));
   w.key("coefficient_pw", number(c.rolling_coefficient_pw));
   w.key("pair_rule", choice(kRollingPairRules, c.rolling_pair_rule));
+  w.key("normal_force", choice(kFrictionNormals, c.rolling_normal));
+  w.key("remove_twist", boolean(c.rolling_remove_twist));
 }
 
 void write_shape(Writer& w, const PlaneWall& p) {

@@ -28,9 +28,10 @@ inline constexpr std::string_view kSpeciesKeys[]{
 // "rolling" is the [contact.rolling] sub-table.
 inline constexpr std::string_view kContactKeys[]{
     "normal", "cn",    "damping_root",    "clamp_normal",    "tangential",    "ct",
-    "mu_pp",  "mu_pw", "rescale_history", "friction_normal", "wall_material", "rolling"};
-inline constexpr std::string_view kRollingKeys[]{"model", "coefficient_pp", "coefficient_pw",
-                                                 "pair_rule"};
+    "mu_pp",  "mu_pw", "rescale_history", "friction_normal", "wall_material", "wall_arm",
+    "rolling"};
+inline constexpr std::string_view kRollingKeys[]{"model",     "coefficient_pp", "coefficient_pw",
+                                                 "pair_rule", "normal_force",   "remove_twist"};
 inline constexpr std::string_view kPlaneKeys[]{"name",   "type",         "point",
                                                "normal", "inner_radius", "outer_radius"};
 inline constexpr std::string_view kConeKeys[]{
@@ -72,12 +73,18 @@ struct Choice {
 
 inline constexpr std::array<Choice<NormalModel>, 2> kNormalModels{
     {{"hertz_damped", NormalModel::HertzDamped}, {"hertz", NormalModel::Hertz}}};
-inline constexpr std::array<Choice<TangentialModel>, 2> kTangentialModels{
-    {{"mindlin", TangentialModel::Mindlin}, {"off", TangentialModel::Off}}};
+inline constexpr std::array<Choice<TangentialModel>, 3> kTangentialModels{
+    {{"mindlin", TangentialModel::Mindlin},
+     {"linear", TangentialModel::Linear},
+     {"off", TangentialModel::Off}}};
 inline constexpr std::array<Choice<FrictionNormal>, 2> kFrictionNormals{
     {{"elastic", FrictionNormal::Elastic}, {"clamped", FrictionNormal::Clamped}}};
 inline constexpr std::array<Choice<WallMaterial>, 2> kWallMaterials{
     {{"same", WallMaterial::SameAsParticles}, {"rigid", WallMaterial::Rigid}}};
+inline constexpr std::array<Choice<WallArm>, 3> kWallArms{
+    {{"material", WallArm::Material},
+     {"r_minus_delta", WallArm::RMinusDelta},
+     {"r_minus_half_delta", WallArm::RMinusHalfDelta}}};
 inline constexpr std::array<Choice<RollingModel>, 2> kRollingModels{
     {{"constant_torque", RollingModel::ConstantTorque}, {"off", RollingModel::Off}}};
 inline constexpr std::array<Choice<RollingPairRule>, 2> kRollingPairRules{

@@ -141,6 +141,10 @@ TEST(GoodDeck, BedGivesEveryKeyWrittenAwayFromItsDefault) {
   EXPECT_TRUE(c.rescale_history);
   EXPECT_EQ(c.friction_normal, FrictionNormal::Clamped);
   EXPECT_EQ(c.wall_material, WallMaterial::Rigid);
+  EXPECT_EQ(c.wall_arm, WallArm::RMinusHalfDelta);
+  EXPECT_FALSE(wall_arm_is_full_overlap(c)) << "the arm chosen over the rigid walls' R - delta";
+  EXPECT_EQ(c.rolling_normal, FrictionNormal::Clamped);
+  EXPECT_FALSE(c.rolling_remove_twist);
   EXPECT_EQ(c.rolling, RollingModel::Off);
   EXPECT_EQ(c.rolling_coefficient_pp, 0.01);
   EXPECT_EQ(c.rolling_coefficient_pw, 0.02);
@@ -322,6 +326,14 @@ std::vector<BadCase> bad_cases() {
       set("set_bad_choice", "contact.rolling.model=offf",
           {"--set contact.rolling.model=offf: contact.rolling.model = \"offf\"",
            "expected one of \"constant_torque\" or \"off\"", "(did you mean \"off\"?)"}),
+      set("set_bad_wall_arm", "contact.wall_arm=r_minus_quarter_delta",
+          {"contact.wall_arm = \"r_minus_quarter_delta\"",
+           "expected one of \"material\", \"r_minus_delta\" or \"r_minus_half_delta\""}),
+      set("set_bad_remove_twist", "contact.rolling.remove_twist=2",
+          {"contact.rolling.remove_twist = 2", "expected true or false"}),
+      set("set_bad_tangential_choice", "contact.tangential=lineer",
+          {"contact.tangential = \"lineer\"", "\"mindlin\"", "\"linear\"",
+           "(did you mean \"linear\"?)"}),
       set("set_missing_element", "species[2].diameter=0.003",
           {"--set species[2].diameter=0.003: species[2] does not exist",
            "the deck has 2 [[species]] tables"}),
@@ -555,6 +567,9 @@ void expect_same_contact(const ContactSpec& a, const ContactSpec& b) {
   EXPECT_EQ(a.rolling_coefficient_pw, b.rolling_coefficient_pw);
   EXPECT_EQ(a.rolling_pair_rule, b.rolling_pair_rule);
   EXPECT_EQ(a.wall_material, b.wall_material);
+  EXPECT_EQ(a.wall_arm, b.wall_arm);
+  EXPECT_EQ(a.rolling_normal, b.rolling_normal);
+  EXPECT_EQ(a.rolling_remove_twist, b.rolling_remove_twist);
 }
 
 void expect_same_feed(const FeedSpec& a, const FeedSpec& b) {
@@ -655,7 +670,11 @@ INSTANTIATE_TEST_SUITE_P(
     testing::Values(std::vector<std::string>{"hopper.toml"}, std::vector<std::string>{"bed.toml"},
                     std::vector<std::string>{"hopper.toml", "contact.mu_pp=0.4",
                                              "time.rayleigh_fraction=0.15",
-                                             "wall[1].normal=[1e-3, 2e-3, 0.7]"}));
+                                             "wall[1].normal=[1e-3, 2e-3, 0.7]"},
+                    std::vector<std::string>{"hopper.toml", "contact.tangential=linear",
+                                             "contact.wall_arm=r_minus_delta",
+                                             "contact.rolling.normal_force=clamped",
+                                             "contact.rolling.remove_twist=false"}));
 
 // ------------------------------------------------------------------------- derived report
 

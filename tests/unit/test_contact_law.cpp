@@ -496,6 +496,120 @@ TEST(ContactLaw, RollingTorqueAndCap) {
   }
 }
 
+// --- linear history spring (contact.tangential = "linear") --------------------------------------
+
+// The linear law's constants: damp_t = 2 c_t sqrt(m*), so gamma_t = damp_t sqrt(k_t) is c_t times
+// critical for k_t (materials.hpp).
+PairConstants linear_constants(int a, int b, double mu = 0.6, double ct = 0.3, double mu_r = 0.0) {
+  PairConstants c = constants(a, b, mu, 0.3, ct, 8, mu_r);
+  c.damp_t = 2.0 * ct * std::sqrt(c.m_eff);
+  return c;
+}
+
+// Below the cap: F_t = -k_t delta_t - 2 c_t sqrt(m* k_t) u_t with k_t = 8 G* sqrt(R* delta_n),
+// after delta_t += u_t dt (LAMMPS and LIGGGHTS linear_history / tangential_history).
+TEST(ContactLaw, LinearSpringBelowTheCap) {
+  const double delta = 40e-6, mu = 0.6, ct = 0.3, dt = 1e-5;
+  const PairConstants c = linear_constants(0, 0, mu, ct);
+  ContactKinematics k = kinematics(0, 0, delta);
+  k.u = Vec3(0.3, 0.2, 0.0); // the normal part 0.3 is not tangential
+  double h[3] = {0.0, 1e-6, 0.0};
+  const ContactResult r = LawHertzLinear{}.evaluate(c, k, h, dt);
+  const double kt = 8.0 * phys::g_star() * std::sqrt(phys::r_star(0, 0) * delta);
+  const double d1 = 1e-6 + 0.2 * dt;
+  EXPECT_NEAR(h[1], d1, 1e-18);
+  EXPECT_EQ(h[0], 0.0);
+  const double f = kt * d1 + 2.0 * ct * std::sqrt(c.m_eff * kt) * 0.2;
+  ASSERT_LT(f, mu * phys::hertz_force(c.r_eff, delta)) << "choose a case below the cap";
+  EXPECT_NEAR(-r.force_i.y(), f, 1e-12 * f);
+  EXPECT_EQ(r.force_i.z(), 0.0);
+}
+
+// Its stiffness is Mindlin's at delta_t = 0: for a small displacement both laws give the same
+// force (to the Mindlin curvature, 1/4 of x = |delta_t| / delta_t,max relative).
+TEST(ContactLaw, LinearSpringIsMindlinsNoSlipStiffness) {
+  const double delta = 40e-6, mu = 0.6;
+  const double x = 1e-4, d = x * phys::slip_ratio(mu) * delta;
+  double h_lin[3] = {0.0, d, 0.0}, h_min[3] = {0.0, d, 0.0};
+  const ContactKinematics k = kinematics(1, 0, delta);
+  const double f_lin =
+      LawHertzLinear{}.evaluate(linear_constants(1, 0, mu), k, h_lin, kDt).force_i.y();
+  const double f_min = LawHertzMindlin{}.evaluate(constants(1, 0, mu), k, h_min, kDt).force_i.y();
+  EXPECT_NEAR(f_min / f_lin, 1.0 - 0.25 * x, 1e-6);
+}
+
+// At the cap the force is mu F_cn along the trial force, and the history becomes the displacement
+// whose spring and damping give exactly that force: -k_t delta_t - gamma_t u_t = F_t. There is no
+// slip limit: with the friction option it caps at mu max(F_n, 0).
+TEST(ContactLaw, LinearSpringCapAndHistory) {
+  const double delta = 40e-6, mu = 0.6, ct = 0.3, dt = 1e-5;
+  const PairConstants c = linear_constants(0, 0, mu, ct);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  const double kt = 8.0 * phys::g_star() * std::sqrt(phys::r_star(0, 0) * delta);
+  const double gamma = 2.0 * ct * std::sqrt(c.m_eff * kt);
+  ContactKinematics k = kinematics(0, 0, delta);
+  k.u = Vec3(0.0, 0.5, -0.1);
+  double h[3] = {0.0, 1e-4, 2e-5}; // spring force k_t |h| far above mu F_cn
+  const ContactResult r = LawHertzLinear{}.evaluate(c, k, h, dt);
+  const Vec3 f(0.0, r.force_i.y(), r.force_i.z()); // the tangential part (n = x)
+  EXPECT_NEAR(f.norm(), mu * f_cn, 1e-13 * f_cn);
+  const Vec3 trial = -kt * Vec3(0.0, 1e-4 + 0.5 * dt, 2e-5 - 0.1 * dt) - gamma * k.u;
+  EXPECT_NEAR((f.normalized() - trial.normalized()).norm(), 0.0, 1e-13);
+  const Vec3 spring = -kt * Vec3(h[0], h[1], h[2]) - gamma * k.u;
+  EXPECT_NEAR((spring - f).norm(), 0.0, 1e-12 * f_cn);
+  // Unloading: with no tangential motion the next step gives the spring force of that history.
+  k.u = Vec3::Zero();
+  const Vec3 h_before(h[0], h[1], h[2]);
+  const ContactResult r2 = LawHertzLinear{}.evaluate(c, k, h, dt);
+  const Vec3 f2(0.0, r2.force_i.y(), r2.force_i.z());
+  EXPECT_NEAR((f2 - (-kt) * h_before).norm(), 0.0, 1e-12 * f_cn);
+  EXPECT_LT(f2.norm(), mu * f_cn);
+}
+
+// --- rolling options ---------------------------------------------------------------------------
+
+// contact.rolling.remove_twist = false: the torque opposes the whole relative rotation, twist
+// included; a pure twist about n then meets mu_r F_cn.
+TEST(ContactLaw, RollingWithTheTwistKept) {
+  const double delta = 40e-6, mu_r = 0.025 * 4.0 * phys::r_star(1, 0), dt = 1e-5;
+  const PairConstants c = constants(1, 0, 0.6, 0.3, 0.3, 8, mu_r);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  LawHertzMindlinRolling law;
+  law.options.rolling_remove_twist = false;
+  ContactKinematics k = kinematics(1, 0, delta);
+  k.w_rel = Vec3(50.0, 0.0, 0.0); // about n = x
+  double h[3] = {0, 0, 0};
+  const ContactResult twist = law.evaluate(c, k, h, dt);
+  EXPECT_NEAR(twist.torque_i.x(), -mu_r * f_cn, 1e-13 * mu_r * f_cn);
+  k.w_rel = Vec3(30.0, 40.0, 0.0);
+  const ContactResult both = law.evaluate(c, k, h, dt);
+  EXPECT_NEAR(both.torque_i.x(), -0.6 * mu_r * f_cn, 1e-13 * mu_r * f_cn);
+  EXPECT_NEAR(both.torque_i.y(), -0.8 * mu_r * f_cn, 1e-13 * mu_r * f_cn);
+}
+
+// contact.rolling.normal_force = "clamped": the torque is mu_r max(F_n, 0). Separating (F_n below
+// F_cn), it is mu_r F_n; with F_n < 0 (no clamp) there is none.
+TEST(ContactLaw, RollingTorqueFromTheTotalNormalForce) {
+  const double delta = 30e-6, dt = 1e-6;
+  const double mu_r = 0.025 * 4.0 * phys::r_star(0, 0);
+  const PairConstants c = constants(0, 0, 0.6, 0.3, 0.3, 8, mu_r);
+  const double f_cn = phys::hertz_force(c.r_eff, delta);
+  LawDampedMindlinRolling law;
+  law.options.clamp_normal = false;
+  law.options.rolling_uses_clamped = true;
+  for (double u_n : {-0.2, -5.0}) {
+    ContactKinematics k = kinematics(0, 0, delta);
+    k.u = Vec3(u_n, 0.0, 0.0); // n = x: separating
+    k.w_rel = Vec3(0.0, 0.0, 40.0);
+    double h[3] = {0, 0, 0};
+    const ContactResult r = law.evaluate(c, k, h, dt);
+    const double f_n = f_cn + c.damp_n * std::pow(delta, 0.25) * u_n;
+    ASSERT_LT(f_n, f_cn);
+    EXPECT_NEAR(-r.force_i.x(), f_n, 1e-12 * f_cn);
+    EXPECT_NEAR(r.torque_i.z(), -mu_r * std::max(f_n, 0.0), 1e-12 * mu_r * f_cn) << u_n;
+  }
+}
+
 // --- material constants ------------------------------------------------------------------------
 
 // The MaterialTable against the section-0 card of physics.md (four printed digits).

@@ -2,7 +2,8 @@
 // history for every law of the registry and every law option, on contacts drawn to reach every
 // branch of the law: sticking, sliding, the safety clip, the Coulomb limit from max(F_n, 0)
 // (friction_normal = "clamped") with F_n above, below and under zero, rolling below and at its
-// cap, and a short last batch. Calls the library's own passes (evaluate_pairs_scalar and
+// cap (from F_cn or max(F_n, 0), with the twist removed or kept), the linear history spring below
+// and at its cap, and a short last batch. Calls the library's own passes (evaluate_pairs_scalar and
 // evaluate_pairs_simd4), so the AVX2 translation unit is the one tested.
 #include "physics_helpers.hpp"
 #include "segdem/contact/law_registry.hpp"
@@ -129,12 +130,16 @@ TEST(LawLanes, ScalarAndSimd4PassesAgreeBitwise) {
   const double dt = 1e-5;
   int cases = 0;
   for (NormalModel normal : {NormalModel::Hertz, NormalModel::HertzDamped})
-    for (TangentialModel tang : {TangentialModel::Off, TangentialModel::Mindlin})
+    for (TangentialModel tang :
+         {TangentialModel::Off, TangentialModel::Mindlin, TangentialModel::Linear})
       for (RollingModel roll : {RollingModel::Off, RollingModel::ConstantTorque})
         for (bool clamp : {true, false})
           for (FrictionNormal fnorm : {FrictionNormal::Elastic, FrictionNormal::Clamped})
             for (bool rescale : {false, true}) {
               if (roll == RollingModel::ConstantTorque && tang == TangentialModel::Off) continue;
+              // The rolling options ride on the friction options' loop variables: the rolling
+              // torque from max(F_n, 0) with the clamped Coulomb limit, the twist kept with
+              // the rescaled history.
               Scene s = scenes::paper_scene(dt);
               s.contact.normal = normal;
               s.contact.tangential = tang;
@@ -142,6 +147,8 @@ TEST(LawLanes, ScalarAndSimd4PassesAgreeBitwise) {
               s.contact.clamp_normal = clamp;
               s.contact.friction_normal = fnorm;
               s.contact.rescale_history = rescale;
+              s.contact.rolling_normal = fnorm;
+              s.contact.rolling_remove_twist = !rescale;
               const MaterialTable m(s);
               const AnyContactLaw law = make_contact_law(s.contact);
               const Batch in =
@@ -160,7 +167,7 @@ TEST(LawLanes, ScalarAndSimd4PassesAgreeBitwise) {
               for (double h : a.history) ASSERT_TRUE(std::isfinite(h)) << what;
               ++cases;
             }
-  EXPECT_EQ(cases, 48);
+  EXPECT_EQ(cases, 80);
 }
 
 } // namespace

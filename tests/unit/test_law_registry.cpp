@@ -16,7 +16,8 @@ namespace {
 TEST(LawRegistry, BuildsEveryCombinationExceptRollingWithoutFriction) {
   int built = 0;
   for (NormalModel n : {NormalModel::Hertz, NormalModel::HertzDamped})
-    for (TangentialModel t : {TangentialModel::Off, TangentialModel::Mindlin})
+    for (TangentialModel t :
+         {TangentialModel::Off, TangentialModel::Mindlin, TangentialModel::Linear})
       for (RollingModel r : {RollingModel::Off, RollingModel::ConstantTorque}) {
         ContactSpec spec;
         spec.normal = n;
@@ -27,11 +28,11 @@ TEST(LawRegistry, BuildsEveryCombinationExceptRollingWithoutFriction) {
         if (expect) {
           const AnyContactLaw law = make_contact_law(spec);
           // The built law reads what its models need: friction reads spins, damping velocities.
-          EXPECT_EQ(ghost_fields(law).omega, t == TangentialModel::Mindlin) << describe(spec);
-          EXPECT_EQ(ghost_fields(law).velocity,
-                    n == NormalModel::HertzDamped || t == TangentialModel::Mindlin)
+          const bool friction = t != TangentialModel::Off;
+          EXPECT_EQ(ghost_fields(law).omega, friction) << describe(spec);
+          EXPECT_EQ(ghost_fields(law).velocity, n == NormalModel::HertzDamped || friction)
               << describe(spec);
-          EXPECT_EQ(history_size(law), t == TangentialModel::Mindlin ? 3 : 0) << describe(spec);
+          EXPECT_EQ(history_size(law), friction ? 3 : 0) << describe(spec);
           ++built;
           continue;
         }
@@ -46,7 +47,7 @@ TEST(LawRegistry, BuildsEveryCombinationExceptRollingWithoutFriction) {
           EXPECT_NE(msg.find("compiled: " + compiled_laws()), std::string::npos) << msg;
         }
       }
-  EXPECT_EQ(built, 6);
+  EXPECT_EQ(built, 10);
 }
 
 TEST(LawRegistry, ListsEachCompiledLawOnce) {

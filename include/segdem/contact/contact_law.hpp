@@ -21,6 +21,10 @@ struct LawOptions {
   // The Coulomb limit (sliding force and safety clip) from max(F_n, 0) instead of F_cn. The
   // Mindlin spring, its damping and the rolling torque use F_cn either way.
   bool friction_uses_clamped = false;
+  // The rolling torque from max(F_n, 0) instead of F_cn (contact.rolling.normal_force).
+  bool rolling_uses_clamped = false;
+  // The rolling torque opposes omega_rel without its twist about n (contact.rolling.remove_twist).
+  bool rolling_remove_twist = true;
 };
 
 template <class Normal, class Tangential, class Rolling>
@@ -65,7 +69,9 @@ struct ContactLaw {
       r.torque_j = k.arm_j * nxf;
     }
     if constexpr (kRolling) {
-      const Vec3T<T> m = Rolling::evaluate(c, k.n, k.w_rel, fn.elastic, dt, k.n_roll);
+      const T f_roll = options.rolling_uses_clamped ? lane_max(fn.total, T(0.0)) : fn.elastic;
+      const Vec3T<T> m =
+          Rolling::evaluate(c, k.n, k.w_rel, f_roll, dt, k.n_roll, options.rolling_remove_twist);
       r.torque_i = r.torque_i + m;
       r.torque_j = r.torque_j - m;
     }

@@ -21,10 +21,20 @@ using LawDampedMindlin =
     ContactLaw<NormalHertzDampedPolicy, TangentialMindlinPolicy, RollingOffPolicy>;
 using LawDampedMindlinRolling = // the paper's Table 1
     ContactLaw<NormalHertzDampedPolicy, TangentialMindlinPolicy, RollingConstantTorquePolicy>;
+// The linear history spring of most DEM codes in place of Mindlin's (Table B of
+// docs/accuracy-vs-cost.md).
+using LawHertzLinear = ContactLaw<NormalHertzPolicy, TangentialLinearPolicy, RollingOffPolicy>;
+using LawHertzLinearRolling =
+    ContactLaw<NormalHertzPolicy, TangentialLinearPolicy, RollingConstantTorquePolicy>;
+using LawDampedLinear =
+    ContactLaw<NormalHertzDampedPolicy, TangentialLinearPolicy, RollingOffPolicy>;
+using LawDampedLinearRolling =
+    ContactLaw<NormalHertzDampedPolicy, TangentialLinearPolicy, RollingConstantTorquePolicy>;
 
 using AnyContactLaw =
     std::variant<LawHertzElastic, LawHertzDamped, LawHertzMindlin, LawHertzMindlinRolling,
-                 LawDampedMindlin, LawDampedMindlinRolling>;
+                 LawDampedMindlin, LawDampedMindlinRolling, LawHertzLinear, LawHertzLinearRolling,
+                 LawDampedLinear, LawDampedLinearRolling>;
 
 namespace detail {
 template <class V>

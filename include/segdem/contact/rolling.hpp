@@ -20,8 +20,8 @@ struct RollingConstantTorquePolicy {
   template <class T>
   SEGDEM_LANE_INLINE static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n,
                                               const Vec3T<T>& w_rel, const T& f_normal, double dt,
-                                              const T& n_roll) {
-    const Vec3T<T> w_t = w_rel - dot(w_rel, n) * n; // twisting part removed
+                                              const T& n_roll, bool remove_twist = true) {
+    const Vec3T<T> w_t = remove_twist ? w_rel - dot(w_rel, n) * n : w_rel;
     const T w_mag = lane_sqrt(dot(w_t, w_t));
     const T cap = w_mag * c.i_eff / (T(dt) * n_roll);
     const T m = lane_min(c.rolling_length * f_normal, cap);

@@ -97,4 +97,48 @@ struct TangentialMindlinPolicy {
   }
 };
 
+// The linear history spring of most DEM codes and of the literature (LAMMPS, LIGGGHTS):
+// F_t = -k_t delta_t - gamma_t u_t with Mindlin's no-slip stiffness k_t = 8 G* a, a = sqrt(R*
+// delta_n), and gamma_t = 2 c_t sqrt(m* k_t), capped at the Coulomb force mu f_limit. There is no
+// slip limit delta_t,max: when the cap acts, the history is set to where spring and damping give
+// the capped force, delta_t = -(F_t + gamma_t u_t) / k_t (physics.md 8.3).
+struct TangentialLinearPolicy {
+  static constexpr int kHistory = 3; // delta_t, the tangential displacement of i relative to j
+  static constexpr GhostFields kReads{.velocity = true, .omega = true};
+
+  template <class T>
+  SEGDEM_LANE_INLINE static Vec3T<T> evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n,
+                                              const Vec3T<T>& u, const T& delta, const T& /*f_cn*/,
+                                              const T& f_limit, T* h, double dt, bool rescale,
+                                              bool /*limit_from_total*/) {
+    Vec3T<T> delta_t{h[0], h[1], h[2]};
+    const T old_len2 = dot(delta_t, delta_t);
+    delta_t = delta_t - dot(delta_t, n) * n;
+    if (rescale) {
+      const T len2 = dot(delta_t, delta_t);
+      const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
+      delta_t = select(both, lane_sqrt(old_len2 / select(both, len2, T(1.0))) * delta_t, delta_t);
+    }
+    const Vec3T<T> u_t = u - dot(u, n) * n;
+    delta_t = delta_t + T(dt) * u_t;
+
+    const T k_t = T(8.0) * c.g_eff * lane_sqrt(c.r_eff * delta);
+    const T gamma = c.damp_t * lane_sqrt(k_t);
+    const Vec3T<T> f_trial = (-k_t) * delta_t - gamma * u_t;
+    const T limit = c.mu * f_limit;
+    const T mag2 = dot(f_trial, f_trial);
+    const auto cap = mag2 > limit * limit;
+    // Guarded divisors as in the Mindlin policy: kept lanes see the unguarded values.
+    const Vec3T<T> f_cap = (limit / lane_sqrt(select(cap, mag2, T(1.0)))) * f_trial;
+    const auto stiff = k_t > T(0.0);
+    const Vec3T<T> h_cap = (T(-1.0) / select(stiff, k_t, T(1.0))) * (f_cap + gamma * u_t);
+    const Vec3T<T> f = select(cap, f_cap, f_trial);
+    delta_t = select(cap && stiff, h_cap, delta_t);
+    h[0] = delta_t.x;
+    h[1] = delta_t.y;
+    h[2] = delta_t.z;
+    return f;
+  }
+};
+
 } // namespace segdem
