@@ -4,3 +4,4 @@ add_subdirectory(bench)
 add_subdirectory(make_checkpoint) # segdem-make-checkpoint
 add_subdirectory(partition) # segdem-partition
 add_subdirectory(analyze) # segdem-analyze
+add_subdirectory(impact) # segdem-impact

@@ -365,6 +365,14 @@ ImpactEstimate impact_estimate(const Scene& s) {
   return out;
 }
 
+} // namespace deck
+
+double expected_impact_speed(const Scene& scene) {
+  return deck::impact_estimate(scene).speed;
+}
+
+namespace deck {
+
 std::vector<ShortContact> short_contacts(const Scene& s, const MaterialTable& m, double speed) {
   std::vector<ShortContact> out;
   for (const ContactType& c : contact_types(s, m)) {

@@ -32,5 +32,8 @@ Scene parse_stored_deck(const std::string& text, const std::string& name);
 // E* per pair, rolling lengths used, Rayleigh time, dt/t_R, steps per small-small contact at the
 // expected impact speed, estimated particle-steps.
 std::string derived_report(const Scene& scene);
+// The normal impact speed the report assumes: a particle from the feed (else the pack, else the
+// highest explicit particle) falling to the lowest wall point; 1 m/s when nothing falls.
+double expected_impact_speed(const Scene& scene);
 
 } // namespace segdem
