@@ -24,7 +24,7 @@ struct SpeciesSpec {
 
 // Effects on demand: each contact-law part is named in the deck and chosen once at set-up.
 enum class NormalModel { Hertz, HertzDamped };
-// Linear: the history spring of most DEM codes (k_t = 8 G* a, Coulomb cap; physics.md 8.3).
+// Linear: the history spring of most DEM codes (k_t = 8 G* a, Coulomb cap; contact/tangential.hpp).
 enum class TangentialModel { Off, Mindlin, Linear };
 enum class RollingModel { Off, ConstantTorque };
 // Which length 0.025 d means for a mixed pair (physics.md 1.5). Walls always use the particle's d.

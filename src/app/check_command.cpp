@@ -75,7 +75,6 @@ std::string accuracy_section(const Scene& scene) {
                 "e error mean/max", "t_c error", "peak overlap err", "45-deg loss error");
   out += line;
   for (const ContactError& r : rows) {
-    if (r.b == kImpactWall && scene.walls.empty()) continue; // no wall, no wall contact
     if (!r.separated) {
       out += "  " + r.label +
              ": the impact does not end within 20 Hertz contact times (the "

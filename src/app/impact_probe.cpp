@@ -79,11 +79,12 @@ ImpactMeasure measure_impact(const Scene& scene, const ImpactSetup& in) {
   const double ra = 0.5 * s.species[static_cast<std::size_t>(in.a)].diameter;
   const double rb = wall ? 0.0 : 0.5 * s.species[static_cast<std::size_t>(in.b)].diameter;
   // Particle a falls along -z onto b (at rest at the origin) or onto the plane z = 0; the first
-  // contact comes `phase` of a step after the end of step 3.
+  // contact comes `phase` of a step after the end of step 3, with a straight above b then (it
+  // starts gap tan(angle) upstream), so the impact is at `angle` for every dt and phase.
   const double gap = (3.0 + in.phase) * in.speed * in.dt;
   ParticleSpec pa;
   pa.species = in.a;
-  pa.position = Vec3(0, 0, ra + rb + gap);
+  pa.position = Vec3(-gap * std::tan(in.angle), 0, ra + rb + gap);
   pa.velocity = Vec3(in.speed * std::tan(in.angle), 0, -in.speed);
   s.particles.push_back(pa);
   if (wall) {
@@ -122,7 +123,7 @@ ImpactMeasure measure_impact(const Scene& scene, const ImpactSetup& in) {
 
   ImpactMeasure m;
   double prev = overlap(sim.particles());
-  double t_start = -1, before = 0, peak = 0, after = 0;
+  double t_start = -1, before = prev, peak = prev, after = 0;
   bool rising = true;
   for (long k = 0; k < max_steps; ++k) {
     sim.step();
@@ -168,7 +169,8 @@ std::vector<ContactError> contact_errors(const Scene& scene, double dt, const Er
   const int n = static_cast<int>(scene.species.size());
   for (int a = 0; a < n; ++a)
     for (int b = a; b < n; ++b) types.emplace_back(a, b);
-  for (int a = 0; a < n; ++a) types.emplace_back(a, kImpactWall);
+  if (!scene.walls.empty()) // no wall, no wall contact
+    for (int a = 0; a < n; ++a) types.emplace_back(a, kImpactWall);
 
   std::vector<ContactError> out;
   for (const auto& [a, b] : types) {
@@ -197,7 +199,11 @@ std::vector<ContactError> contact_errors(const Scene& scene, double dt, const Er
       const ImpactMeasure h = measure_impact(scene, head);
       const ImpactMeasure q = measure_impact(scene, oblique);
       r.separated = r.separated && h.separated && q.separated;
-      if (!r.separated) break; // a contact that never ends has no contact time to compare
+      if (!r.separated) { // a contact that never ends has no contact time to compare
+        r.e_mean = r.e_worst = r.tc_mean = r.tc_worst = 0;
+        r.overlap_mean = r.overlap_worst = r.loss_mean = r.loss_worst = 0;
+        break;
+      }
       const double errs[4] = {
           h.restitution - ref.restitution, h.contact_time / ref.contact_time - 1.0,
           h.peak_overlap / ref.peak_overlap - 1.0, q.energy_loss - ref_oblique.energy_loss};

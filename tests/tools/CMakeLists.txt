@@ -50,3 +50,19 @@ add_test(NAME tools_sweep_examples
                  $<TARGET_FILE:segdem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools_sweep_examples PROPERTIES LABELS "tools" TIMEOUT 120
                      ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+
+# tools/accuracy-cost end to end on a tiny fill: per-contact errors converge with dt, every skin
+# gives bitwise the same state, bed figures recomputed, bad input refused.
+add_test(NAME tools_accuracy_cost
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_accuracy_cost.py
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/accuracy_cost)
+set_tests_properties(tools_accuracy_cost PROPERTIES LABELS "tools;mpi" TIMEOUT 900 PROCESSORS 2
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV};MPIEXEC=${MPIEXEC_EXECUTABLE};MPLBACKEND=Agg")
+
+# segdem check's per-contact accuracy section against closed forms and first-order convergence.
+add_test(NAME cli_check_accuracy
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_accuracy.py
+                 $<TARGET_FILE:segdem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_check_accuracy PROPERTIES LABELS "cli" TIMEOUT 120
+                     ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")

@@ -27,6 +27,9 @@ def report(*sets):
     args = [segdem, "check", str(deck)] + [x for s in sets for x in ("--set", s)]
     r = subprocess.run(args, capture_output=True, text=True)
     check(r.returncode == 0, f"segdem check {' '.join(sets)} exits 0")
+    if "Per-contact accuracy at this dt" not in r.stdout:
+        check(False, "the report has the per-contact accuracy section")
+        sys.exit(1)
     text = r.stdout.split("Per-contact accuracy at this dt")[1].split("deck OK")[0]
     rows = {}
     for line in text.splitlines():

@@ -54,10 +54,12 @@ TEST(ImpactProbe, DampedClampedRestitutionIsPhysicsOneThree) {
 // Halving dt halves the restitution bias of the damped law (first order, physics.md 8.3), and
 // the bias is low: coarse steps give too low a rebound and too short a contact.
 TEST(ImpactProbe, DampedBiasIsFirstOrderInDt) {
-  const Scene s = scenes::paper_scene(1e-6);
+  Scene s = scenes::paper_scene(1e-6);
   const double t_r = MaterialTable(s).min_rayleigh_time();
   ErrorOptions o;
   o.speed = 1.5;
+  EXPECT_EQ(contact_errors(s, 0.1 * t_r, o).size(), 3u) << "no wall, no wall contact";
+  s.walls = {scenes::floor_wall(-0.05)};
   const std::vector<ContactError> coarse = contact_errors(s, 0.1 * t_r, o);
   const std::vector<ContactError> fine = contact_errors(s, 0.05 * t_r, o);
   ASSERT_EQ(coarse.size(), 5u); // 3 pairs, 2 walls

@@ -62,7 +62,8 @@ struct ErrorOptions {
   double converged_fraction = 1.0 / 400.0;   // the converged step, in units of t_R(min)
 };
 
-// Every contact type of the scene (pairs a <= b, then each species on a wall), at dt. Throws
+// Every contact type of the scene (pairs a <= b, then each species on a wall if the scene has
+// walls), at dt. Throws
 // std::runtime_error when an impact cannot be measured (non-finite, or too many steps).
 std::vector<ContactError> contact_errors(const Scene& scene, double dt, const ErrorOptions& o);
 

@@ -101,7 +101,8 @@ struct TangentialMindlinPolicy {
 // F_t = -k_t delta_t - gamma_t u_t with Mindlin's no-slip stiffness k_t = 8 G* a, a = sqrt(R*
 // delta_n), and gamma_t = 2 c_t sqrt(m* k_t), capped at the Coulomb force mu f_limit. There is no
 // slip limit delta_t,max: when the cap acts, the history is set to where spring and damping give
-// the capped force, delta_t = -(F_t + gamma_t u_t) / k_t (physics.md 8.3).
+// the capped force, delta_t = -(F_t + gamma_t u_t) / k_t. LAMMPS and LIGGGHTS cap with the total
+// normal force: here f_limit is F_cn unless friction_normal = "clamped" (max(F_n, 0)).
 struct TangentialLinearPolicy {
   static constexpr int kHistory = 3; // delta_t, the tangential displacement of i relative to j
   static constexpr GhostFields kReads{.velocity = true, .omega = true};
