@@ -3,7 +3,7 @@
 add_executable(law-trace law_trace.cpp)
 target_link_libraries(law-trace PRIVATE segdem_lib)
 
-# 36 scenario decks (wall and pair impacts with spin at several angles and contact phases,
+# 52 scenario decks (wall and pair impacts with spin at several angles and contact phases,
 # rolling with N_roll > 1, turning normals with stored history, tangential reversal, every law
 # option) traced by the engine and by the reference written from the documentation alone.
 add_test(NAME law_matches_independent_reference

@@ -66,11 +66,24 @@ INTERPRETATION CHOICES (where the documents leave something open; see README.md 
      engine's loss check would; [run], [neighbor], [output], [checkpoint], [balance] are
      accepted and ignored (they do not change the physics); [feed], [pack], [init], cone and
      cylinder walls and dt = "auto" are refused (exit 2).
+ I19 contact.wall_arm: "material" = R - delta/2 for wall_material "same", R - delta for
+     "rigid" (as before); "r_minus_delta" / "r_minus_half_delta" for any wall. The same arm in
+     u and in the torque.
+ I20 tangential = "linear": history bookkeeping as for Mindlin (project onto the tangent plane,
+     optionally rescale, add u_t dt), F_t = -k_t delta_t - 2 c_t sqrt(m* k_t) u_t with
+     k_t = 8 G* sqrt(R* delta_n); if |F_t| > mu N (strict; N = F_cn or max(F_n, 0) by
+     friction_normal) F_t is scaled to mu N and delta_t = -(F_t + 2 c_t sqrt(m* k_t) u_t)/k_t.
+     No delta_t,max, no separate safety clip. mu = 0 or N = 0: F_t = 0 and delta_t =
+     -gamma_t u_t / k_t (the formula taken literally).
+ I21 contact.rolling.remove_twist = false: w = omega_i - omega_j whole (direction and the
+     magnitude in the cap); normal_force = "clamped": mu_r max(F_n, 0) with F_n after the
+     optional clamp_normal (so with clamp_normal = false a tensile F_n gives no rolling torque).
 
 --contacts FILE writes one row per touching contact per force pass (step 0 = the prime pass):
 step, i, partner (pJ or wK), delta, F_cn, F_n (after the clamp), x = |delta_t|/delta_t,max,
 branch (stick / stick_clipped / slide / frictionless / none), force on i, torque on i, torque
-on j. --stats prints how often each branch was taken.
+on j (tangential = "linear": x = |F_t|/(mu N) before the cap, "slide" = capped). --stats prints
+how often each branch was taken.
 """
 
 import argparse
@@ -118,8 +131,10 @@ SECTIONS = {
     "gravity": {"g"},
     "species": {"name", "diameter", "density", "youngs_modulus", "poisson_ratio", "feed_fraction"},
     "contact": {"normal", "cn", "damping_root", "clamp_normal", "tangential", "ct", "mu_pp",
-                "mu_pw", "rescale_history", "friction_normal", "wall_material", "rolling"},
-    "contact.rolling": {"model", "coefficient_pp", "coefficient_pw", "pair_rule"},
+                "mu_pw", "rescale_history", "friction_normal", "wall_material", "wall_arm",
+                "rolling"},
+    "contact.rolling": {"model", "coefficient_pp", "coefficient_pw", "pair_rule", "normal_force",
+                        "remove_twist"},
     "wall": {"name", "type", "point", "normal", "inner_radius", "outer_radius"},
     "particle": {"species", "position", "velocity", "omega", "allow_overlap"},
     "time": {"dt", "rayleigh_fraction", "duration", "allow_large_dt"},
@@ -269,7 +284,8 @@ class Scene:
             raise DeckError(f"contact.damping_root = {root!r}: expected 8 or 6")
         self.damping_root = float(root)
         self.clamp_normal = boolean(c, "clamp_normal", "contact", True)
-        self.tangential = choice(c, "tangential", "contact", ("mindlin", "off"), "mindlin")
+        self.tangential = choice(c, "tangential", "contact", ("mindlin", "linear", "off"),
+                                 "mindlin")
         self.ct = num(c, "ct", "contact", default=0.3, lo=0.0, hi=1.0)
         self.mu_pp = num(c, "mu_pp", "contact", default=0.6, lo=0.0, hi=2.0)
         self.mu_pw = num(c, "mu_pw", "contact", default=0.6, lo=0.0, hi=2.0)
@@ -277,6 +293,13 @@ class Scene:
         self.friction_normal = choice(c, "friction_normal", "contact", ("elastic", "clamped"),
                                       "elastic")
         self.wall_material = choice(c, "wall_material", "contact", ("same", "rigid"), "same")
+        self.wall_arm = choice(c, "wall_arm", "contact",
+                               ("material", "r_minus_delta", "r_minus_half_delta"), "material")
+        # I19: the wall arm is R - delta/2 or R - delta; "material" picks it by wall_material
+        if self.wall_arm == "material":
+            self.wall_arm_half = self.wall_material == "same"
+        else:
+            self.wall_arm_half = self.wall_arm == "r_minus_half_delta"
         r = c.get("rolling", {})
         check_keys(r, "contact.rolling", SECTIONS["contact.rolling"])
         self.rolling = choice(r, "model", "contact.rolling", ("constant_torque", "off"),
@@ -285,6 +308,9 @@ class Scene:
         self.coef_pw = num(r, "coefficient_pw", "contact.rolling", default=0.025, lo=0.0, hi=0.5)
         self.pair_rule = choice(r, "pair_rule", "contact.rolling",
                                 ("reduced_diameter", "mean_diameter"), "reduced_diameter")
+        self.rolling_normal = choice(r, "normal_force", "contact.rolling", ("elastic", "clamped"),
+                                     "elastic")
+        self.remove_twist = boolean(r, "remove_twist", "contact.rolling", True)
 
         walls = deck.get("wall", [])
         if not isinstance(walls, list):
@@ -449,14 +475,45 @@ def contact_law(sc, c, n, delta, u, w_rel, hist, nroll, stats):
                     stats["safety_clip"] += 1
             info["x"] = x
         new_hist = dlt
+    elif sc.tangential == "linear":
+        # I20: linear history spring (deck reference, ARCHITECTURE table): the same history
+        # bookkeeping as Mindlin (project, optionally rescale, add u_t dt), then
+        # F_t = -k_t delta_t - gamma_t u_t, k_t = 8 G* sqrt(R* delta), gamma_t = 2 c_t sqrt(m* k_t);
+        # if |F_t| > mu N: F_t <- mu N F_t/|F_t| and delta_t <- -(F_t + gamma_t u_t)/k_t.
+        h = hist if hist is not None else ZERO
+        hp = sub(h, scale(dot(h, n), n))
+        if sc.rescale_history:
+            l_old, l_new = norm(h), norm(hp)
+            if l_new > 0.0:
+                hp = scale(l_old / l_new, hp)
+        u_t = sub(u, scale(u_n, n))
+        dlt = add(hp, scale(dt, u_t))
+        N = Fcn if sc.friction_normal == "elastic" else max(Fn, 0.0)
+        kt = 8.0 * c.Gstar * math.sqrt(c.Rstar * delta)
+        gt = sc.ct * 2.0 * math.sqrt(c.mstar * kt)
+        Ft = sub(scale(-kt, dlt), scale(gt, u_t))
+        lt = norm(Ft)
+        cap = c.mu * N
+        info["x"] = lt / cap if cap > 0.0 else math.inf
+        if lt > cap:
+            Ft = scale(cap / lt, Ft)
+            dlt = scale(-1.0 / kt, add(Ft, scale(gt, u_t)))
+            info["branch"] = "slide"
+            stats["slide"] += 1
+        else:
+            info["branch"] = "stick"
+            stats["stick"] += 1
+        new_hist = dlt
 
     # rolling friction, constant torque with the one-step cap
     M = ZERO
     if sc.rolling == "constant_torque":
-        w_t = sub(w_rel, scale(dot(w_rel, n), n))
+        # I21: remove_twist = false keeps the whole omega_i - omega_j; normal_force = "clamped"
+        # uses max(F_n, 0) (after the optional clamp) instead of F_cn
+        w_t = sub(w_rel, scale(dot(w_rel, n), n)) if sc.remove_twist else w_rel
         lw = norm(w_t)
         if lw > 0.0:
-            m_full = c.mu_r * Fcn
+            m_full = c.mu_r * (Fcn if sc.rolling_normal == "elastic" else max(Fn, 0.0))
             m_cap = lw * c.Ieff / (dt * nroll)
             if m_cap < m_full:
                 stats["rolling_capped"] += 1
@@ -550,7 +607,7 @@ class Simulation:
                             sys.exit(3)
                         continue
                 n = scale(-1.0, wall.normal)
-                ai = self.R[i] - (0.5 * delta if sc.wall_material == "same" else delta)
+                ai = self.R[i] - (0.5 * delta if sc.wall_arm_half else delta)
                 u = add(self.v[i], cross(scale(ai, self.w[i]), n))
                 c = self.wc[sc.p_species[i]]
                 nroll = max(1, self.counts[i])

@@ -66,15 +66,16 @@ def wall_impact(name, theta_deg, gap, species="small", speed=1.0, omega=(30.0, -
                 contact=None, rolling=None, steps=2000, extra=""):
     R = RS if species == "small" else RL
     th = math.radians(theta_deg)
+    twist = "oppose" if (rolling or {}).get("remove_twist") == "false" else "ignore"
     write(name, f"""Oblique impact of a spinning {species} sphere on a plane wall (same material):
 {speed} m/s at {theta_deg} deg from the wall normal, initial gap {gap} m, gravity on.
-omega has a twist component (z) that the rolling torque must ignore. {extra}""",
+omega has a twist component (z) that the rolling torque must {twist}. {extra}""",
           [(species, (0.0, 0.0, R + gap), (speed * math.sin(th), 0.0, -speed * math.cos(th)),
             omega)], walls=[floor()], contact=contact, rolling=rolling, steps=steps)
 
 
 def pair_impact(name, sp_i, sp_j, theta_deg, v_i, v_j, w_i, w_j, gap=2.137e-5, phi_deg=30.0,
-                g=(0.0, 0.0, 0.0), steps=2000, contact=None, extra=""):
+                g=(0.0, 0.0, 0.0), steps=2000, contact=None, rolling=None, extra=""):
     """Particle 0 moves along +x; particle 1 is offset by the impact parameter
     b = (R_i + R_j) sin(theta), split between y and z by phi."""
     Ri = RS if sp_i == "small" else RL
@@ -87,7 +88,7 @@ def pair_impact(name, sp_i, sp_j, theta_deg, v_i, v_j, w_i, w_j, gap=2.137e-5, p
 relative velocity and the line of centres at contact, gap {gap} m along the approach. {extra}""",
           [(sp_i, (-0.004, 0.0, 0.01), v_i, w_i),
            (sp_j, (-0.004 + xj[0], xj[1], 0.01 + xj[2]), v_j, w_j)],
-          g=g, steps=steps, contact=contact)
+          g=g, steps=steps, contact=contact, rolling=rolling)
 
 
 def main():
@@ -123,6 +124,47 @@ def main():
     wall_impact("wall_30_tangential_off", 30, 1.0e-5, contact={"tangential": '"off"'},
                 rolling={"model": '"off"'}, extra='tangential = "off", rolling off (normal force only).')
 
+    # --- the linear history spring (tangential = "linear"): sticks and reaches the Coulomb cap
+    wall_impact("wall_30_linear", 30, 1.0e-5, contact={"tangential": '"linear"', "wall_arm": '"material"'},
+                rolling={"normal_force": '"elastic"', "remove_twist": "true"},
+                extra='tangential = "linear" (linear history spring, cap mu F_cn, history reset at the cap);\n'
+                      'the other new keys written out at their defaults.')
+    wall_impact("wall_50_linear", 50, 1.37e-5, contact={"tangential": '"linear"'},
+                extra='tangential = "linear".')
+    wall_impact("wall_75_linear_clamped_friction", 75, 1.0e-5,
+                contact={"tangential": '"linear"', "friction_normal": '"clamped"'},
+                extra='tangential = "linear" capped at mu max(F_n, 0) (friction_normal = "clamped").')
+    wall_impact("wall_50_linear_no_clamp_clamped_friction", 50, 1.0e-5,
+                contact={"tangential": '"linear"', "friction_normal": '"clamped"',
+                         "clamp_normal": "false"},
+                extra='tangential = "linear", friction_normal = "clamped", clamp_normal = false '
+                      '(tensile F_n at the end: zero cap).')
+    wall_impact("wall_50_linear_large_rescale", 50, 1.1e-5, species="large",
+                omega=(-20.0, 60.0, 15.0),
+                contact={"tangential": '"linear"', "rescale_history": "true"},
+                extra='Large sphere, tangential = "linear", rescale_history = true.')
+    # --- wall lever arm chosen independently of the wall material
+    wall_impact("wall_50_arm_r_minus_delta", 50, 1.0e-5, omega=(200.0, -600.0, 60.0),
+                contact={"wall_arm": '"r_minus_delta"'},
+                extra='Same-material wall with wall_arm = "r_minus_delta"; large spin.')
+    wall_impact("wall_50_rigid_arm_half", 50, 1.0e-5, omega=(200.0, -600.0, 60.0),
+                contact={"wall_material": '"rigid"', "wall_arm": '"r_minus_half_delta"'},
+                extra='Rigid wall with wall_arm = "r_minus_half_delta"; large spin.')
+    wall_impact("wall_75_rigid_arm_half_linear", 75, 1.37e-5, omega=(200.0, -600.0, 60.0),
+                contact={"wall_material": '"rigid"', "wall_arm": '"r_minus_half_delta"',
+                         "tangential": '"linear"'},
+                extra='Rigid wall, wall_arm = "r_minus_half_delta", tangential = "linear".')
+    # --- rolling torque options
+    wall_impact("wall_50_keep_twist", 50, 1.0e-5, omega=(30.0, -150.0, 400.0),
+                rolling={"remove_twist": "false"},
+                extra='rolling.remove_twist = false: the twist (z) spin is opposed too.')
+    wall_impact("wall_50_rolling_clamped_no_clamp", 50, 1.0e-5, contact={"clamp_normal": "false"},
+                rolling={"normal_force": '"clamped"'},
+                extra='rolling.normal_force = "clamped" with clamp_normal = false: while the damped '
+                      'contact separates F_n < 0 and the rolling torque vanishes although F_cn > 0.')
+    wall_impact("wall_30_rolling_clamped", 30, 1.0e-5, rolling={"normal_force": '"clamped"'},
+                extra='rolling.normal_force = "clamped" (clamp_normal = true: mu_r F_n, F_n >= 0).')
+
     # tilted plane, large sphere, gravity not along the wall normal
     nw = (0.3, -0.2, 1.0)
     ln = math.sqrt(sum(c * c for c in nw))
@@ -145,6 +187,26 @@ with spin; gravity along -z, so not along the wall normal.""",
     pair_impact("pair_ls_40_mean_diameter", "large", "small", 40, (0.5, 0.0, 0.0), (-0.5, 0.0, 0.0),
                 (10.0, 20.0, 30.0), (-300.0, 100.0, 50.0),
                 extra='Large sphere is id 0. pair_rule = "mean_diameter" is set in [contact.rolling].')
+    # linear spring in pair impacts: an oblique one that sticks and slides, and a grazing one
+    pair_impact("pair_ss_50_linear", "small", "small", 50, (0.8, 0.0, 0.0), (-0.2, 0.0, 0.0),
+                (0.0, 50.0, 200.0), (80.0, -100.0, 0.0), contact={"tangential": '"linear"'},
+                extra='tangential = "linear".')
+    pair_impact("pair_sl_20_linear_clamped_friction", "small", "large", 20, (1.0, 0.0, 0.05),
+                (0.0, 0.0, 0.0), (-120.0, 0.0, 300.0), (0.0, 40.0, -20.0), g=(0.0, 0.0, -9.81),
+                contact={"tangential": '"linear"', "friction_normal": '"clamped"'},
+                extra='tangential = "linear", friction_normal = "clamped".')
+    # twist about the line of centres (close to x at 20 deg) with remove_twist = false
+    pair_impact("pair_ss_20_keep_twist", "small", "small", 20, (0.8, 0.0, 0.0), (-0.2, 0.0, 0.0),
+                (600.0, 50.0, 40.0), (-300.0, -100.0, 0.0), rolling={"remove_twist": "false"},
+                extra='Large twist spins about the normal; rolling.remove_twist = false.')
+    pair_impact("pair_sl_55_keep_twist_linear", "small", "large", 55, (1.0, 0.0, 0.05),
+                (0.0, 0.0, 0.0), (500.0, 0.0, 300.0), (-100.0, 40.0, -20.0), g=(0.0, 0.0, -9.81),
+                contact={"tangential": '"linear"'}, rolling={"remove_twist": "false"},
+                extra='rolling.remove_twist = false with tangential = "linear".')
+    pair_impact("pair_ss_50_rolling_clamped_no_clamp", "small", "small", 50, (0.8, 0.0, 0.0),
+                (-0.2, 0.0, 0.0), (0.0, 50.0, 200.0), (80.0, -100.0, 0.0),
+                contact={"clamp_normal": "false"}, rolling={"normal_force": '"clamped"'},
+                extra='rolling.normal_force = "clamped", clamp_normal = false.')
     # the generic writer puts rolling defaults; patch pair_rule for that one deck
     path = os.path.join(OUT, "pair_ls_40_mean_diameter.toml")
     with open(path) as f:
