@@ -400,6 +400,18 @@ def wall_constants(sc, a):
 
 
 # ----------------------------------------------------------------------------- contact law
+def advance_history(hist, n, u_t, dt, rescale):
+    """History bookkeeping of both history springs (physics.md 1.4 rule 1): project the stored
+    displacement onto the tangent plane, optionally rescale it to its old length, add u_t dt."""
+    h = hist if hist is not None else ZERO
+    hp = sub(h, scale(dot(h, n), n))
+    if rescale:
+        l_old, l_new = norm(h), norm(hp)
+        if l_new > 0.0:
+            hp = scale(l_old / l_new, hp)
+    return add(hp, scale(dt, u_t))
+
+
 def contact_law(sc, c, n, delta, u, w_rel, hist, nroll, stats):
     """One contact, physics.md 1.8 with the ARCHITECTURE choices.
 
@@ -426,14 +438,8 @@ def contact_law(sc, c, n, delta, u, w_rel, hist, nroll, stats):
     Ft = ZERO
     new_hist = None
     if sc.tangential == "mindlin":
-        h = hist if hist is not None else ZERO
-        hp = sub(h, scale(dot(h, n), n))
-        if sc.rescale_history:
-            l_old, l_new = norm(h), norm(hp)
-            if l_new > 0.0:
-                hp = scale(l_old / l_new, hp)
         u_t = sub(u, scale(u_n, n))
-        dlt = add(hp, scale(dt, u_t))
+        dlt = advance_history(hist, n, u_t, dt, sc.rescale_history)
         N = Fcn if sc.friction_normal == "elastic" else max(Fn, 0.0)
         mu = c.mu
         dmax = c.slip_ratio * delta
@@ -480,14 +486,8 @@ def contact_law(sc, c, n, delta, u, w_rel, hist, nroll, stats):
         # bookkeeping as Mindlin (project, optionally rescale, add u_t dt), then
         # F_t = -k_t delta_t - gamma_t u_t, k_t = 8 G* sqrt(R* delta), gamma_t = 2 c_t sqrt(m* k_t);
         # if |F_t| > mu N: F_t <- mu N F_t/|F_t| and delta_t <- -(F_t + gamma_t u_t)/k_t.
-        h = hist if hist is not None else ZERO
-        hp = sub(h, scale(dot(h, n), n))
-        if sc.rescale_history:
-            l_old, l_new = norm(h), norm(hp)
-            if l_new > 0.0:
-                hp = scale(l_old / l_new, hp)
         u_t = sub(u, scale(u_n, n))
-        dlt = add(hp, scale(dt, u_t))
+        dlt = advance_history(hist, n, u_t, dt, sc.rescale_history)
         N = Fcn if sc.friction_normal == "elastic" else max(Fn, 0.0)
         kt = 8.0 * c.Gstar * math.sqrt(c.Rstar * delta)
         gt = sc.ct * 2.0 * math.sqrt(c.mstar * kt)

@@ -52,7 +52,8 @@ doc = work / "doc" / "accuracy-vs-cost.md"
 r = run("report", out, "--doc", doc, expect=2)
 check("no plan.json" in r.stderr, "report before plan names the missing plan")
 r = run("plan", out, "--deck", deck, "--rows", "b-base,no-such-row", expect=2)
-check("no-such-row" in r.stderr and "b-base" in r.stderr, "an unknown row is named with the rows")
+check("no-such-row" in r.stderr and "b-base" in r.stderr and not out.exists(),
+      "an unknown row is named with the rows, and nothing is written")
 r = run("plan", out, "--deck", repo / "tests" / "hostile" / "two_spheres.toml", expect=2)
 check("two_spheres.toml" in r.stderr and "cone" in r.stderr and not out.exists(),
       "a deck without a hopper is refused before anything is written")

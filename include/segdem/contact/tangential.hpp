@@ -13,6 +13,23 @@ struct TangentialOffPolicy {
   static constexpr GhostFields kReads{};
 };
 
+// The history bookkeeping both history springs share (physics.md 1.4, rule 1): the stored
+// displacement rotated into the current tangent plane (optionally rescaled to its old length),
+// then u_t dt added.
+template <class T>
+SEGDEM_LANE_INLINE Vec3T<T> advance_history(const T* h, const Vec3T<T>& n, const Vec3T<T>& u_t,
+                                            double dt, bool rescale) {
+  Vec3T<T> delta_t{h[0], h[1], h[2]};
+  const T old_len2 = dot(delta_t, delta_t);
+  delta_t = delta_t - dot(delta_t, n) * n;
+  if (rescale) {
+    const T len2 = dot(delta_t, delta_t);
+    const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
+    delta_t = select(both, lane_sqrt(old_len2 / select(both, len2, T(1.0))) * delta_t, delta_t);
+  }
+  return delta_t + T(dt) * u_t;
+}
+
 struct TangentialMindlinPolicy {
   static constexpr int kHistory = 3; // delta_t, the slip displacement of i relative to j
   static constexpr GhostFields kReads{.velocity = true, .omega = true};
@@ -28,17 +45,8 @@ struct TangentialMindlinPolicy {
   SEGDEM_LANE_INLINE static Vec3T<T>
   evaluate(const PairConstantsT<T>& c, const Vec3T<T>& n, const Vec3T<T>& u, const T& delta,
            const T& f_cn, const T& f_limit, T* h, double dt, bool rescale, bool limit_from_total) {
-    Vec3T<T> delta_t{h[0], h[1], h[2]};
-    // Rotate the stored displacement into the current tangent plane, then accumulate.
-    const T old_len2 = dot(delta_t, delta_t);
-    delta_t = delta_t - dot(delta_t, n) * n;
-    if (rescale) {
-      const T len2 = dot(delta_t, delta_t);
-      const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
-      delta_t = select(both, lane_sqrt(old_len2 / select(both, len2, T(1.0))) * delta_t, delta_t);
-    }
     const Vec3T<T> u_t = u - dot(u, n) * n;
-    delta_t = delta_t + T(dt) * u_t;
+    Vec3T<T> delta_t = advance_history(h, n, u_t, dt, rescale);
 
     const T spring = c.mu * f_cn;   // the Mindlin spring's full-slip force
     const T limit = c.mu * f_limit; // Coulomb force
@@ -112,16 +120,8 @@ struct TangentialLinearPolicy {
                                               const Vec3T<T>& u, const T& delta, const T& /*f_cn*/,
                                               const T& f_limit, T* h, double dt, bool rescale,
                                               bool /*limit_from_total*/) {
-    Vec3T<T> delta_t{h[0], h[1], h[2]};
-    const T old_len2 = dot(delta_t, delta_t);
-    delta_t = delta_t - dot(delta_t, n) * n;
-    if (rescale) {
-      const T len2 = dot(delta_t, delta_t);
-      const auto both = (old_len2 > T(0.0)) && (len2 > T(0.0));
-      delta_t = select(both, lane_sqrt(old_len2 / select(both, len2, T(1.0))) * delta_t, delta_t);
-    }
     const Vec3T<T> u_t = u - dot(u, n) * n;
-    delta_t = delta_t + T(dt) * u_t;
+    Vec3T<T> delta_t = advance_history(h, n, u_t, dt, rescale);
 
     const T k_t = T(8.0) * c.g_eff * lane_sqrt(c.r_eff * delta);
     const T gamma = c.damp_t * lane_sqrt(k_t);
