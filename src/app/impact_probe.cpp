@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -199,11 +200,7 @@ std::vector<ContactError> contact_errors(const Scene& scene, double dt, const Er
       const ImpactMeasure h = measure_impact(scene, head);
       const ImpactMeasure q = measure_impact(scene, oblique);
       r.separated = r.separated && h.separated && q.separated;
-      if (!r.separated) { // a contact that never ends has no contact time to compare
-        r.e_mean = r.e_worst = r.tc_mean = r.tc_worst = 0;
-        r.overlap_mean = r.overlap_worst = r.loss_mean = r.loss_worst = 0;
-        break;
-      }
+      if (!r.separated) break;
       const double errs[4] = {
           h.restitution - ref.restitution, h.contact_time / ref.contact_time - 1.0,
           h.peak_overlap / ref.peak_overlap - 1.0, q.energy_loss - ref_oblique.energy_loss};
@@ -213,6 +210,13 @@ std::vector<ContactError> contact_errors(const Scene& scene, double dt, const Er
         *mean[j] += errs[j] / o.phases;
         if (std::abs(errs[j]) > std::abs(*worst[j])) *worst[j] = errs[j];
       }
+    }
+    if (!r.separated) { // a contact that never ends has no rebound, duration or error to give
+      const double none = std::numeric_limits<double>::quiet_NaN();
+      r.restitution = r.contact_time = r.peak_overlap = r.energy_loss = none;
+      r.steps_per_contact = none;
+      r.e_mean = r.e_worst = r.tc_mean = r.tc_worst = none;
+      r.overlap_mean = r.overlap_worst = r.loss_mean = r.loss_worst = none;
     }
     out.push_back(r);
   }

@@ -81,11 +81,19 @@ int main(int argc, char** argv) {
       for (std::size_t j = 0; j < rows.size(); ++j) {
         const ContactError& r = rows[j];
         js << (j ? ", " : "") << json(r);
-        std::printf("  %-14s e %.5f  steps %6.1f  e err %+.2e (worst %+.2e)  t_c err %+.2e  "
-                    "overlap err %+.2e  loss err %+.2e%s\n",
-                    r.label.c_str(), r.restitution, r.steps_per_contact, r.e_mean, r.e_worst,
-                    r.tc_mean, r.overlap_mean, r.loss_mean,
-                    r.separated ? "" : "  (an impact did not end: no errors)");
+        if (!r.separated)
+          std::printf("  %-14s an impact did not end within 20 Hertz contact times: nothing "
+                      "measured (null in the JSON)\n",
+                      r.label.c_str());
+        else if (r.finer_than_reference)
+          std::printf("  %-14s e %.5f  steps %6.1f  dt is at or below the converged step: no "
+                      "errors measured\n",
+                      r.label.c_str(), r.restitution, r.steps_per_contact);
+        else
+          std::printf("  %-14s e %.5f  steps %6.1f  e err %+.2e (worst %+.2e)  t_c err %+.2e  "
+                      "overlap err %+.2e  loss err %+.2e\n",
+                      r.label.c_str(), r.restitution, r.steps_per_contact, r.e_mean, r.e_worst,
+                      r.tc_mean, r.overlap_mean, r.loss_mean);
       }
       js << "]}";
     }

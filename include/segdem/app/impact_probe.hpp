@@ -46,7 +46,7 @@ struct ContactError {
   double peak_overlap = 0;    // converged, m
   double energy_loss = 0;     // converged energy loss of the oblique impact
   double steps_per_contact = 0;
-  bool separated = true; // every impact ended within its step budget (else the errors are 0)
+  bool separated = true; // every impact ended within its step budget (else every figure is NaN)
   bool finer_than_reference = false; // dt <= the converged step: no errors measured (0)
   // Relative errors at dt (signed mean over phases, and the largest magnitude).
   double e_mean = 0, e_worst = 0;
