@@ -25,6 +25,15 @@ int main(int argc, char** argv) {
                     "also write the resolved deck (defaults filled in, overrides applied) to this "
                     "new file");
 
+  std::string keys_table;
+  bool keys_markdown = false, keys_list = false;
+  auto* keys = app.add_subcommand("keys", "list every deck key: type, default and meaning");
+  keys->add_option("table", keys_table,
+                   "only this table: a section (contact, contact.rolling, feed ...) or a wall "
+                   "type (wall:cone)");
+  keys->add_flag("--markdown", keys_markdown, "as the Markdown tables of docs/deck-reference.md");
+  keys->add_flag("--tables", keys_list, "list the table names");
+
   segdem::RunOptions run_opt;
   auto* run = app.add_subcommand("run", "run a deck (under mpirun for several ranks)");
   run->add_option("deck", run_opt.deck, "deck file (TOML)")->required();
@@ -51,6 +60,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (*check) code = segdem::check_command(check_deck, check_sets, check_write);
+    if (*keys) code = segdem::keys_command(keys_table, keys_markdown, keys_list);
     if (*run && run_opt.out_dir.empty() && run_opt.resume_dir.empty())
       throw CLI::ValidationError("run",
                                  "needs --out DIR (a new run) or --resume DIR (continue one)");

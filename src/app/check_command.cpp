@@ -123,3 +123,23 @@ int check_command(const std::string& deck, const std::vector<std::string>& overr
 }
 
 } // namespace segdem
+
+namespace segdem {
+
+int keys_command(const std::string& table, bool markdown, bool list_tables) {
+  const Comm comm;
+  try {
+    std::string text;
+    if (list_tables)
+      for (const std::string& id : deck_reference_tables()) text += id + "\n";
+    else
+      text = deck_reference(table, markdown);
+    if (comm.is_root()) std::cout << text;
+    return 0;
+  } catch (const DeckError& e) {
+    if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+} // namespace segdem

@@ -158,10 +158,10 @@ Resume load_resume(const Comm& comm, const std::string& dir, Simulation& sim) {
 // Returns the physics changes the user allowed with --allow-deck-change (empty: none).
 std::vector<std::string> check_resumable(const CheckpointHeader& h, const Scene& scene,
                                          const RunOptions& opt) {
-  std::vector<std::string> allowed = kNonPhysicsKeys;
+  std::vector<std::string> allowed = non_physics_keys();
   allowed.insert(allowed.end(), opt.allow_deck_change.begin(), opt.allow_deck_change.end());
   const std::vector<std::string> diff = deck_differences(h.deck_text, scene.resolved_toml, allowed);
-  if (diff.empty()) return deck_differences(h.deck_text, scene.resolved_toml, kNonPhysicsKeys);
+  if (diff.empty()) return deck_differences(h.deck_text, scene.resolved_toml, non_physics_keys());
   std::string msg = "--resume " + opt.resume_dir + ": the deck " + opt.deck +
                     " differs from the one the checkpoint was written with:\n";
   for (const std::string& d : diff) msg += "  " + d + "\n";

@@ -4,6 +4,7 @@
 
 #include "deck_geometry.hpp"
 #include "deck_internal.hpp"
+#include "deck_keys.hpp"
 #include "segdem/contact/law_registry.hpp"
 #include "segdem/materials.hpp"
 
@@ -30,38 +31,23 @@ constexpr double kMaxSteps = 1e12;
 constexpr std::uintmax_t kMaxDeckBytes = std::uintmax_t(16) << 20; // 16 MiB
 
 void read_run(const Table& root, Scene& s) {
-  const Table t = section(root, "run", kRunKeys);
-  const std::string stem = std::filesystem::path(root.context().file()).stem().string();
-  s.name = t.text("name", "run name, used for output files", stem);
-  if (s.name.empty()) t.fail_value("name", "expected a non-empty name");
-  s.seed = static_cast<std::uint64_t>(t.integer("seed", {0, IntBounds{}.hi, "random seed"}, 1));
+  const Table t = section(root, "run", section_keys("run"));
+  s.name = std::filesystem::path(root.context().file()).stem().string();
+  read_keys(t, run_keys(), s);
 }
 
 void read_domain(const Table& root, Scene& s) {
   require_section(root, "domain", "[domain] (the simulation box: lo = [x, y, z], hi = [x, y, z])");
-  const Table t = section(root, "domain", kDomainKeys);
-  s.domain_lo = t.vec3("lo", "lowest corner of the simulation box, m");
-  s.domain_hi = t.vec3("hi", "highest corner of the simulation box, m");
-  if (!(s.domain_lo.array() < s.domain_hi.array()).all())
-    t.fail_value("hi",
-                 "expected hi > lo in every component (domain.lo = " + vec_text(s.domain_lo) + ")");
+  read_keys(section(root, "domain", section_keys("domain")), domain_keys(), s);
 }
 
 void read_gravity(const Table& root, Scene& s) {
-  const Table t = section(root, "gravity", kGravityKeys);
-  s.gravity = t.vec3("g", "gravitational acceleration, m/s^2", Vec3(0, 0, -9.81));
+  read_keys(section(root, "gravity", section_keys("gravity")), gravity_keys(), s);
 }
 
 SpeciesSpec read_one_species(const Table& t) {
   SpeciesSpec sp;
-  sp.name = t.text("name", "species name, e.g. \"small\"");
-  if (sp.name.empty()) t.fail_value("name", "expected a non-empty name");
-  sp.diameter = t.real("diameter", positive("particle diameter in m"));
-  sp.density = t.real("density", positive("solid density in kg/m^3"));
-  sp.youngs_modulus = t.real("youngs_modulus", positive("Young's modulus in Pa"));
-  sp.poisson_ratio = t.real("poisson_ratio", {0, false, 0.5, true, "Poisson's ratio"});
-  sp.feed_fraction =
-      t.real("feed_fraction", closed(0, 1, "volume fraction of this species in the feed"));
+  read_keys(t, species_table_keys(), sp);
   return sp;
 }
 
@@ -85,7 +71,7 @@ void read_species(const Table& root, Scene& s) {
          " [[species]] tables, got " + std::to_string(tables.size()));
   for (std::size_t i = 0; i < tables.size(); ++i) {
     Table t = tables[i];
-    t.expect_keys(kSpeciesKeys);
+    t.expect_keys(section_keys("species"));
     SpeciesSpec sp = read_one_species(t);
     for (std::size_t j = 0; j < i; ++j)
       if (s.species[j].name == sp.name)
@@ -97,36 +83,13 @@ void read_species(const Table& root, Scene& s) {
 }
 
 void read_rolling(const Table& contact, ContactSpec& c) {
-  const Table t = section(contact, "rolling", kRollingKeys);
-  c.rolling = t.choice("model", kRollingModels, RollingModel::ConstantTorque);
-  const Bounds coefficient = closed(0, 0.5, "rolling friction mu_r / d");
-  c.rolling_coefficient_pp = t.real("coefficient_pp", coefficient, 0.025);
-  c.rolling_coefficient_pw = t.real("coefficient_pw", coefficient, 0.025);
-  c.rolling_pair_rule = t.choice("pair_rule", kRollingPairRules, RollingPairRule::ReducedDiameter);
-  c.rolling_normal = t.choice("normal_force", kFrictionNormals, FrictionNormal::Elastic);
-  c.rolling_remove_twist = t.boolean("remove_twist", true);
+  read_keys(section(contact, "rolling", section_keys("contact.rolling")), rolling_table_keys(), c);
 }
 
 void read_contact(const Table& root, Scene& s) {
-  const Table t = section(root, "contact", kContactKeys);
+  const Table t = section(root, "contact", section_keys("contact"));
   ContactSpec& c = s.contact;
-  c.normal = t.choice("normal", kNormalModels, NormalModel::HertzDamped);
-  c.cn = t.real("cn", closed(0, 1, "normal damping, fraction of critical"), 0.3);
-  const std::int64_t damping_root = t.integer("damping_root", {.meaning = "8 or 6"}, 8);
-  c.damping_root = static_cast<int>(damping_root);
-  if (damping_root != 6 && damping_root != 8)
-    t.fail_value("damping_root", "expected 8 or 6 (the constant under the square root of the "
-                                 "damping term, physics.md 1.2)");
-  c.clamp_normal = t.boolean("clamp_normal", true);
-  c.tangential = t.choice("tangential", kTangentialModels, TangentialModel::Mindlin);
-  c.ct = t.real("ct", closed(0, 1, "tangential damping coefficient"), 0.3);
-  const Bounds friction = closed(0, 2, "sliding friction coefficient");
-  c.mu_pp = t.real("mu_pp", friction, 0.6);
-  c.mu_pw = t.real("mu_pw", friction, 0.6);
-  c.rescale_history = t.boolean("rescale_history", false);
-  c.friction_normal = t.choice("friction_normal", kFrictionNormals, FrictionNormal::Elastic);
-  c.wall_material = t.choice("wall_material", kWallMaterials, WallMaterial::SameAsParticles);
-  c.wall_arm = t.choice("wall_arm", kWallArms, WallArm::Material);
+  read_keys(t, contact_table_keys(), c);
   read_rolling(t, c);
   // `check` refuses what `run` cannot build (the law is chosen from the registry at set-up).
   if (!is_compiled_law(c))
@@ -174,14 +137,9 @@ void check_step_count(const Table& t, const Scene& s) {
 
 void read_time(const Table& root, Scene& s) {
   require_section(root, "time", "[time] (duration = simulated time in s; dt)");
-  const Table t = section(root, "time", kTimeKeys);
+  const Table t = section(root, "time", section_keys("time"));
   TimeSpec& ts = s.time;
-  ts.rayleigh_fraction = t.real(
-      "rayleigh_fraction",
-      {0, true, 1, false, "dt as a fraction of the smallest Rayleigh time, for dt = \"auto\""},
-      0.2);
-  ts.duration = t.real("duration", positive("simulated time in s"));
-  ts.allow_large_dt = t.boolean("allow_large_dt", false);
+  read_keys(t, time_table_keys(), ts); // all but dt, which needs the species
   const toml::node* dt = t.find("dt");
   ts.dt_auto = !dt || dt->is_string();
   if (dt && dt->is_string() && dt->as_string()->get() != "auto")
@@ -200,7 +158,7 @@ void read_time(const Table& root, Scene& s) {
 // The Rayleigh-time guard above does not see the speed, the walls or the pair type. Run once
 // the feed, pack and particles are known (they set the impact speed).
 void check_steps_per_contact(const Table& root, Scene& s) {
-  const Table t = section(root, "time", kTimeKeys);
+  const Table t = section(root, "time", section_keys("time"));
   const MaterialTable materials(s);
   const ImpactEstimate v = impact_estimate(s);
   const std::vector<ShortContact> few = short_contacts(s, materials, v.speed);
@@ -224,16 +182,15 @@ void check_steps_per_contact(const Table& root, Scene& s) {
 }
 
 void read_neighbor(const Table& root, Scene& s) {
-  const Table t = section(root, "neighbor", kNeighborKeys);
+  const Table t = section(root, "neighbor", section_keys("neighbor"));
   double d_min = s.species.front().diameter, d_max = d_min;
   for (const SpeciesSpec& sp : s.species) {
     d_min = std::min(d_min, sp.diameter);
     d_max = std::max(d_max, sp.diameter);
   }
   NeighborSpec& n = s.neighbor;
-  n.skin = t.real("skin", positive("neighbour-list skin in m"), 0.25 * d_min);
-  n.cell_size =
-      t.real("cell_size", non_negative("cell edge in m; 0 chooses largest diameter + skin"), 0.0);
+  n.skin = 0.25 * d_min; // the derived default
+  read_keys(t, neighbor_table_keys(), n);
   const double smallest = d_max + n.skin;
   if (n.cell_size > 0 && n.cell_size < smallest * (1 - 1e-12))
     t.fail_value("cell_size", "expected cell_size >= largest diameter + skin = " + approx(d_max) +
@@ -242,36 +199,16 @@ void read_neighbor(const Table& root, Scene& s) {
 }
 
 void read_output(const Table& root, Scene& s) {
-  const Table t = section(root, "output", kOutputKeys);
-  OutputSpec& o = s.output;
-  o.progress_interval =
-      t.real("progress_interval", positive("wall-clock seconds between progress lines"), 10.0);
-  o.final_state = t.boolean("final_state", true);
-  o.snapshot_interval =
-      t.real("snapshot_interval", non_negative("simulated s between snapshots; 0: none"), 0.0);
-  o.snapshot_forces = t.boolean("snapshot_forces", false);
+  read_keys(section(root, "output", section_keys("output")), output_table_keys(), s.output);
 }
 
 void read_checkpoint(const Table& root, Scene& s) {
-  const Table t = section(root, "checkpoint", kCheckpointKeys);
-  s.checkpoint.interval =
-      t.real("interval", non_negative("simulated s between checkpoints; 0: none"), 0.0);
-  s.checkpoint.wall_interval =
-      t.real("wall_interval", non_negative("wall-clock s between checkpoints; 0: none"), 0.0);
+  read_keys(section(root, "checkpoint", section_keys("checkpoint")), checkpoint_table_keys(),
+            s.checkpoint);
 }
 
 void read_balance(const Table& root, Scene& s) {
-  const Table t = section(root, "balance", kBalanceKeys);
-  BalanceSpec& b = s.balance;
-  b.method = t.choice("method", kBalanceMethods, BalanceMethod::Metis);
-  b.threshold =
-      t.real("threshold",
-             {1, false, kInf, false, "max/mean per-rank work that triggers a repartition"}, 1.10);
-  b.check_every =
-      t.integer("check_every", {1, 100'000'000, "steps between imbalance measurements"}, 100);
-  b.min_interval =
-      t.integer("min_interval", {1, 100'000'000, "steps at least between repartitions"}, 500);
-  b.cost_check = t.boolean("cost_check", true);
+  read_keys(section(root, "balance", section_keys("balance")), balance_table_keys(), s.balance);
 }
 
 toml::table parse_toml(const std::string& text, const std::string& name) {
@@ -323,7 +260,7 @@ int stiffest_species(const MaterialTable& m) {
 
 Scene build_scene(const Context& ctx, const toml::table& root_table) {
   Table root(ctx, root_table, "");
-  root.expect_keys(kRootKeys);
+  root.expect_keys(section_keys(""));
   Scene s;
   read_run(root, s);
   read_domain(root, s);

@@ -1,5 +1,6 @@
 #include "segdem/io/deck_diff.hpp"
 
+#include "deck_schema.hpp"
 #include "segdem/io/sha256.hpp"
 
 #include <charconv>
@@ -59,17 +60,19 @@ bool is_allowed(const std::string& key, const std::vector<std::string>& allowed)
 
 } // namespace
 
-// init.from is where the initial state was found; its content is pinned by init.sha256.
-// balance.* moves ownership only, and results do not depend on it (bitwise, tested).
-const std::vector<std::string> kNonPhysicsKeys = {"time.duration", "output", "checkpoint",
-                                                  "init.from", "balance"};
+// Declared with each key (deck_keys.cpp): init.from is where the initial state was found, its
+// content is pinned by init.sha256; balance.* moves ownership only, and results do not depend
+// on it (bitwise, tested).
+const std::vector<std::string>& non_physics_keys() {
+  return deck::non_physics_keys();
+}
 
 std::string physics_fingerprint(const std::string& resolved_toml) {
   std::map<std::string, std::string> keys;
   flatten(toml::parse(resolved_toml), "", keys);
   std::string canonical;
   for (const auto& [k, v] : keys)
-    if (!is_allowed(k, kNonPhysicsKeys)) canonical += k + "=" + v + "\n";
+    if (!is_allowed(k, non_physics_keys())) canonical += k + "=" + v + "\n";
   return sha256_hex(canonical);
 }
 

@@ -1,5 +1,7 @@
 #include "deck_geometry.hpp"
 
+#include "deck_keys.hpp"
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -10,42 +12,7 @@ namespace segdem::deck {
 
 namespace {
 
-// Placement attempts. A feed event gives up on the first particle that cannot be placed (the
-// rest is owed to the next event), so beyond a few thousand attempts a full region only costs
-// time: 1e9 attempts against a blocked inlet kept one event busy for minutes, deaf to SIGTERM.
-// 10,000 attempts find a place with 99.99 % certainty wherever one in 1,000 random points is
-// free, and bound an event against a full region to well under a second. The one-shot pack
-// gets more (it also gives up at the first failure, once).
-constexpr std::int64_t kMaxFeedAttempts = 10'000;
-constexpr std::int64_t kMaxPackAttempts = 1'000'000;
-
 constexpr char kAxisNames[] = "xyz";
-
-// Repeated normalisation in floating point need not settle: v/|v| divided by its own norm can
-// move by an ulp, and can even cycle. The unit vector used is the lexicographically smallest of
-// the cycle (or the fixed point) that it ends in. Normalising that vector again ends in the same
-// cycle, so a unit vector written to the resolved deck reads back bit for bit.
-Vec3 canonical_unit(const Vec3& v) {
-  const auto less = [](const Vec3& a, const Vec3& b) {
-    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end());
-  };
-  std::vector<Vec3> path{v / v.norm()};
-  for (int i = 0; i < 64; ++i) {
-    const Vec3 next = path.back() / path.back().norm();
-    const auto seen = std::find(path.begin(), path.end(), next);
-    if (seen != path.end()) return *std::min_element(seen, path.end(), less);
-    path.push_back(next);
-  }
-  return path.back();
-}
-
-// The direction of the vector given for `key`; zero vectors are rejected.
-Vec3 unit(const Table& t, std::string_view key, Vec3 v) {
-  if (v.cwiseAbs().maxCoeff() == 0)
-    t.fail_value(key, "expected a non-zero vector (a direction; its length does not matter)");
-  if (!std::isnormal(v.squaredNorm())) v /= v.cwiseAbs().maxCoeff(); // avoid under/overflow
-  return canonical_unit(v);
-}
 
 // Fails unless the box [lo, hi] lies inside the domain; the message is attached to lo_key or
 // hi_key, whichever side leaves it.
@@ -76,52 +43,23 @@ std::string_view owner_of(WallType type) {
   return "a wall";
 }
 
-PlaneWall read_plane(const Table& t) {
-  PlaneWall p;
-  p.point = t.vec3("point", "a point on the plane, m");
-  p.normal = unit(t, "normal", t.vec3("normal", "normal pointing to the particle side"));
-  p.inner_radius =
-      t.real("inner_radius", non_negative("inner radius of the annulus around point, m"), 0.0);
-  const Bounds outer{p.inner_radius,
-                     true,
-                     kInf,
-                     false,
-                     "outer radius of the annulus around point in m; inf: unbounded",
-                     true};
-  p.outer_radius = t.real("outer_radius", outer, kInf);
-  return p;
-}
-
-ConeWall read_cone(const Table& t) {
-  ConeWall c;
-  c.bottom_center = t.vec3("bottom_center", "centre of the narrow bottom end, m");
-  c.axis = unit(t, "axis", t.vec3("axis", "axis, pointing up from the bottom", Vec3::UnitZ()));
-  c.bottom_radius = t.real("bottom_radius", non_negative("radius of the bottom (outlet) in m"));
-  const std::string meaning = "radius of the top in m; a hopper is wider at the top than its "
-                              "bottom_radius = " +
-                              shortest(c.bottom_radius);
-  c.top_radius = t.real("top_radius", {c.bottom_radius, true, kInf, false, meaning});
-  c.height = t.real("height", positive("height along the axis, m"));
-  return c;
-}
-
-CylinderWall read_cylinder(const Table& t) {
-  CylinderWall c;
-  c.bottom_center = t.vec3("bottom_center", "centre of the bottom end, m");
-  c.axis = unit(t, "axis", t.vec3("axis", "axis, pointing up from the bottom", Vec3::UnitZ()));
-  c.radius = t.real("radius", positive("radius in m"));
-  c.height = t.real("height", positive("height along the axis, m"));
-  return c;
-}
-
 WallShape read_shape(const Table& t, WallType type) {
   switch (type) {
-  case WallType::Plane:
-    return read_plane(t);
-  case WallType::Cone:
-    return read_cone(t);
-  case WallType::Cylinder:
-    return read_cylinder(t);
+  case WallType::Plane: {
+    PlaneWall p;
+    read_keys(t, plane_table_keys(), p);
+    return p;
+  }
+  case WallType::Cone: {
+    ConeWall c;
+    read_keys(t, cone_table_keys(), c);
+    return c;
+  }
+  case WallType::Cylinder: {
+    CylinderWall c;
+    read_keys(t, cylinder_table_keys(), c);
+    return c;
+  }
   }
   return PlaneWall{};
 }
@@ -190,30 +128,6 @@ void check_feed_in_domain(const Table& t, const Scene& s) {
   check_box_in_domain(t, "center", "center", "the feed insertion region", lo, hi, s);
 }
 
-void read_feed_region(const Table& t, FeedSpec& f) {
-  f.center = t.vec3("center", "centre of the bottom face of the insertion region, m");
-  if (f.shape == InletShape::Circle) {
-    f.diameter = t.real("diameter", positive("diameter of the circular inlet, m"));
-  } else {
-    f.length = t.real("length", positive("slot extent along x, m"));
-    f.width = t.real("width", positive("slot extent along y, m"));
-  }
-  f.region_height = t.real("region_height", positive("height of the insertion region, m"));
-}
-
-void read_feed_targets(const Table& t, FeedSpec& f) {
-  f.target_count = t.integer("target_count",
-                             {0, IntBounds{}.hi, "stop after this many particles; 0: no limit"}, 0);
-  f.target_mass =
-      t.real("target_mass", non_negative("stop after this mass in kg; 0: no limit"), 0.0);
-  if (f.target_count > 0 || f.target_mass > 0) return;
-  const std::string given = t.has("target_count")  ? t.quoted("target_count")
-                            : t.has("target_mass") ? t.quoted("target_mass")
-                                                   : t.where() + ": [feed]";
-  fail(given + ": expected feed.target_count > 0 or feed.target_mass > 0 (when the feed "
-               "stops), got neither");
-}
-
 // Two explicit particles that overlap start with a huge contact force, and two at the same
 // position have no contact normal at all (NaN from the first step): refuse both, unless the
 // later one opts in with allow_overlap = true.
@@ -257,8 +171,8 @@ void read_walls(const Table& root, Scene& s) {
     const WallType type = t.choice("type", kWallTypes);
     t.expect_keys(wall_keys(type), owner_of(type));
     WallSpec w;
-    w.name = t.text("name", "wall name", "wall" + std::to_string(i));
-    if (w.name.empty()) t.fail_value("name", "expected a non-empty name");
+    w.name = "wall" + std::to_string(i); // the derived default
+    read_keys(t, wall_table_keys(), w);
     for (std::size_t j = 0; j < i; ++j)
       if (s.walls[j].name == w.name)
         t.fail_value("name", "duplicate wall name (wall[" + std::to_string(j) +
@@ -276,32 +190,19 @@ void read_feed(const Table& root, Scene& s) {
   f.shape = t.choice("shape", kInletShapes);
   t.expect_keys(feed_keys(f.shape),
                 f.shape == InletShape::Circle ? "a circle feed" : "a slot feed");
-  read_feed_region(t, f);
-  f.mass_rate = t.real("mass_rate", positive("feed rate in kg/s"));
-  f.velocity = t.vec3("velocity", "initial velocity of inserted particles, m/s", Vec3::Zero());
-  f.start_time = t.real("start_time", non_negative("simulated time when feeding starts, s"), 0.0);
-  f.interval = t.real("interval", positive("simulated s between insertion events"), 20 * s.time.dt);
-  read_feed_targets(t, f);
-  f.max_attempts = static_cast<int>(t.integer(
-      "max_attempts", {1, kMaxFeedAttempts, "placement attempts per particle per event"}, 50));
+  f.interval = 20 * s.time.dt; // the derived default
+  read_keys(t, feed_table_keys(), f, name_of(kInletShapes, f.shape));
   check_feed_in_domain(t, s);
   check_feed_enclosed(t, s);
 }
 
 void read_pack(const Table& root, Scene& s) {
   if (!root.has("pack")) return; // no [pack]: no initial bed
-  const Table t = section(root, "pack", kPackKeys);
+  const Table t = section(root, "pack", section_keys("pack"));
   PackSpec& p = s.pack;
   p.enabled = true;
-  p.count = t.integer("count", {1, IntBounds{}.hi, "number of particles to place"});
-  p.lo = t.vec3("lo", "lowest corner of the packing box, m");
-  p.hi = t.vec3("hi", "highest corner of the packing box, m");
-  if (!(p.lo.array() < p.hi.array()).all())
-    t.fail_value("hi", "expected hi > lo in every component (pack.lo = " + vec_text(p.lo) + ")");
+  read_keys(t, pack_table_keys(), p);
   check_box_in_domain(t, "lo", "hi", "the pack box", p.lo, p.hi, s);
-  p.max_attempts = static_cast<int>(
-      t.integer("max_attempts", {1, kMaxPackAttempts, "placement attempts per particle"}, 200));
-  p.velocity = t.vec3("velocity", "initial velocity of packed particles, m/s", Vec3::Zero());
 }
 
 void read_particles(const Table& root, Scene& s) {
@@ -309,7 +210,7 @@ void read_particles(const Table& root, Scene& s) {
   for (const SpeciesSpec& sp : s.species) names.push_back(sp.name);
   std::vector<Table> tables; // of the particles read so far
   for (Table t : root.tables("particle")) {
-    t.expect_keys(kParticleKeys);
+    t.expect_keys(section_keys("particle"));
     ParticleSpec p;
     const std::string name = t.text("species", "name of a [[species]]");
     const auto it = std::find(names.begin(), names.end(), name);
@@ -317,14 +218,11 @@ void read_particles(const Table& root, Scene& s) {
       t.fail_value("species", "unknown species: expected one of " + quoted_names(names) +
                                   did_you_mean(name, names, {}, '"'));
     p.species = static_cast<int>(it - names.begin());
-    p.position = t.vec3("position", "centre of the particle, m");
-    p.velocity = t.vec3("velocity", "velocity, m/s", Vec3::Zero());
-    p.omega = t.vec3("omega", "angular velocity, rad/s", Vec3::Zero());
+    read_keys(t, particle_table_keys(), p);
     const double r = 0.5 * s.species[static_cast<std::size_t>(p.species)].diameter;
     const Vec3 reach(r, r, r);
     check_box_in_domain(t, "position", "position", "the particle", p.position - reach,
                         p.position + reach, s, " (radius " + approx(r) + " m)");
-    p.allow_overlap = t.boolean("allow_overlap", false);
     if (!p.allow_overlap) check_no_overlap(t, s, p, tables);
     check_clear_of_init(t, p, r, s);
     s.particles.push_back(p);

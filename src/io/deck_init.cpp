@@ -22,7 +22,7 @@ bool set_on_command_line(const Context& ctx) {
 
 void read_init(const Table& root, Scene& s) {
   if (!root.has("init")) return; // no [init]: start empty
-  const Table t = section(root, "init", kInitKeys);
+  const Table t = section(root, "init", section_keys("init"));
   InitSpec& init = s.init;
   init.from = t.text("from", "path of a saved segdem state: final.h5, snap_NNNNNN.h5 or "
                              "checkpoint_a.h5, relative to the deck's directory");

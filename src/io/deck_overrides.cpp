@@ -128,7 +128,7 @@ void apply_one(const Override& o, toml::table& root) {
       fail(o.text + ": unknown key '" + full + "'" +
            (hint.empty() ? " (expected one of: " + join(keys) + ")" : hint));
     }
-    const bool is_section = section.empty() || (section == "contact" && step.name == "rolling");
+    const bool is_section = find_section(dotted(section, step.name)) != nullptr;
     if (i + 1 == steps.size()) {
       if (is_section)
         fail(o.text + ": '" + full + "' is a section; set one of its keys, e.g. --set " + full +

@@ -103,7 +103,7 @@ namespace {
 
 // For a key put at the top of the deck (before any [section]), the section it belongs to.
 std::string home_section(std::string_view key) {
-  for (std::string_view section : kRootKeys) {
+  for (std::string_view section : section_keys("")) {
     const Keys keys = section_keys(section);
     if (std::find(keys.begin(), keys.end(), key) != keys.end())
       return std::string(section) + "." + std::string(key);

@@ -12,3 +12,14 @@ add_test(NAME deck_check_rejects_bad_decks
                  ${CMAKE_CURRENT_SOURCE_DIR}/bad)
 set_tests_properties(deck_check_rejects_bad_decks PROPERTIES LABELS "unit;cli" TIMEOUT 300
                                                              ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")
+
+# The deck schema against the reader, the writer, --set and the fingerprint.
+segdem_unit_test(test_deck_schema test_deck_schema.cpp)
+target_compile_definitions(test_deck_schema PRIVATE SEGDEM_DECK_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# docs/deck-reference.md's key tables are the schema's (`segdem keys --markdown`).
+add_test(NAME docs_deck_reference_current
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/deck-reference --check
+                 --segdem $<TARGET_FILE:segdem> ${PROJECT_SOURCE_DIR}/docs/deck-reference.md)
+set_tests_properties(docs_deck_reference_current PROPERTIES LABELS "unit;cli" TIMEOUT 120
+                                                            ENVIRONMENT "${SEGDEM_MPI_TEST_ENV}")

@@ -23,5 +23,8 @@ struct RunOptions {
 int check_command(const std::string& deck, const std::vector<std::string>& overrides,
                   const std::string& write_resolved = "");
 int run_command(const RunOptions& options);
+// `segdem keys [TABLE] [--markdown] [--tables]`: the deck keys from the deck schema (rank 0
+// prints). An unknown table: a message and exit 2.
+int keys_command(const std::string& table, bool markdown, bool list_tables);
 
 } // namespace segdem

@@ -36,4 +36,10 @@ std::string derived_report(const Scene& scene);
 // highest explicit particle) falling to the lowest wall point; 1 m/s when nothing falls.
 double expected_impact_speed(const Scene& scene);
 
+// Every deck key with its type, default and meaning, from the deck schema: all tables, or the
+// one named ("contact", "wall:cone"; deck_reference_tables() lists them), as plain text or as
+// the Markdown tables of docs/deck-reference.md. An unknown table is a DeckError.
+std::string deck_reference(const std::string& table, bool as_markdown);
+std::vector<std::string> deck_reference_tables();
+
 } // namespace segdem

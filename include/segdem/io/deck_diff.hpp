@@ -13,11 +13,11 @@ std::vector<std::string> deck_differences(const std::string& checkpoint_toml,
                                           const std::string& deck_toml,
                                           const std::vector<std::string>& allowed);
 
-// Deck keys that may change on --resume: they do not change the physics.
-extern const std::vector<std::string> kNonPhysicsKeys; // time.duration, output, checkpoint,
-                                                       // init.from (init.sha256 is physics)
+// Deck keys that may change on --resume: they do not change the physics ("time.duration",
+// "output", "checkpoint", "init.from", "balance"; init.sha256 is physics). From the deck schema.
+const std::vector<std::string>& non_physics_keys();
 
-// SHA-256 of the physics of a resolved deck: every key except kNonPhysicsKeys, comments and
+// SHA-256 of the physics of a resolved deck: every key except non_physics_keys(), comments and
 // layout ignored. Snapshots and checkpoints of one run (also across resumes with a new
 // duration or output interval) share it; stored as deck_sha256.
 std::string physics_fingerprint(const std::string& resolved_toml);
