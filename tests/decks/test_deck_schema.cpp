@@ -186,7 +186,7 @@ duration = 0.01
     ASSERT_NE(t, nullptr) << table;
     for (const SchemaKey& k : schema_keys(table)) {
       if (k.fallback.size() < 2 || k.fallback.front() != '`') continue; // required or derived
-      if (table == "feed" && k.name == "target_count") continue; // the deck sets it
+      if (table == "feed" && k.name == "target_count") continue;        // the deck sets it
       const std::string value = k.fallback.substr(1, k.fallback.find('`', 1) - 1);
       const toml::node* node = t->get(k.name);
       ASSERT_NE(node, nullptr) << table << "." << k.name;
