@@ -1,5 +1,7 @@
 // The validated scene: plain structs in SI units, produced by the deck reader (io/deck.hpp) and
-// consumed by the engine. Nothing here parses, talks MPI or touches HDF5. Every value in a Scene
+// consumed by the engine. The initialisers here serve scenes built in code (tests, tools); a
+// deck's defaults are declared with its keys (src/io/deck_keys.cpp), and for the contact law the
+// two agree (test_deck_schema checks it). Nothing here parses, talks MPI or touches HDF5. Every value in a Scene
 // has been checked, so engine code may rely on it without re-validating.
 #pragma once
 
@@ -194,7 +196,7 @@ enum class BalanceMethod { Static, Sfc, Metis };
 
 struct BalanceSpec {
   // Static here, so scenes built in code keep the fixed slabs unless they ask; a deck's default
-  // is metis (io/deck.cpp).
+  // is metis (declared with the key, src/io/deck_keys.cpp).
   BalanceMethod method = BalanceMethod::Static;
   double threshold = 1.10;         // max/mean per-rank work that triggers a repartition
   std::int64_t check_every = 100;  // steps between imbalance measurements

@@ -202,6 +202,39 @@ duration = 0.01
   EXPECT_GT(checked, 40);
 }
 
+// A scene built in code gets the contact law a deck gets by default.
+TEST(Schema, ContactDefaultsOfCodeBuiltScenesAreTheDecks) {
+  const Scene s = read_deck(kDeckDir + "/good/hopper.toml", {});
+  const toml::table deck = toml::parse_file(kDeckDir + "/good/hopper.toml");
+  const ContactSpec code{};
+  const ContactSpec& from_deck = s.contact;
+  // hopper.toml sets some contact keys; compare only those it leaves to the defaults.
+  const toml::table* c = deck["contact"].as_table();
+  const toml::table* r = c ? (*c)["rolling"].as_table() : nullptr;
+  const auto given = [&](const toml::table* t, const char* k) { return t && t->contains(k); };
+  if (!given(c, "mu_pp")) EXPECT_EQ(from_deck.mu_pp, code.mu_pp);
+  if (!given(c, "normal")) EXPECT_EQ(from_deck.normal, code.normal);
+  if (!given(c, "cn")) EXPECT_EQ(from_deck.cn, code.cn);
+  if (!given(c, "damping_root")) EXPECT_EQ(from_deck.damping_root, code.damping_root);
+  if (!given(c, "clamp_normal")) EXPECT_EQ(from_deck.clamp_normal, code.clamp_normal);
+  if (!given(c, "tangential")) EXPECT_EQ(from_deck.tangential, code.tangential);
+  if (!given(c, "ct")) EXPECT_EQ(from_deck.ct, code.ct);
+  if (!given(c, "mu_pw")) EXPECT_EQ(from_deck.mu_pw, code.mu_pw);
+  if (!given(c, "rescale_history")) EXPECT_EQ(from_deck.rescale_history, code.rescale_history);
+  if (!given(c, "friction_normal")) EXPECT_EQ(from_deck.friction_normal, code.friction_normal);
+  if (!given(c, "wall_material")) EXPECT_EQ(from_deck.wall_material, code.wall_material);
+  if (!given(c, "wall_arm")) EXPECT_EQ(from_deck.wall_arm, code.wall_arm);
+  if (!given(r, "model")) EXPECT_EQ(from_deck.rolling, code.rolling);
+  if (!given(r, "coefficient_pp"))
+    EXPECT_EQ(from_deck.rolling_coefficient_pp, code.rolling_coefficient_pp);
+  if (!given(r, "coefficient_pw"))
+    EXPECT_EQ(from_deck.rolling_coefficient_pw, code.rolling_coefficient_pw);
+  if (!given(r, "pair_rule")) EXPECT_EQ(from_deck.rolling_pair_rule, code.rolling_pair_rule);
+  if (!given(r, "normal_force")) EXPECT_EQ(from_deck.rolling_normal, code.rolling_normal);
+  if (!given(r, "remove_twist"))
+    EXPECT_EQ(from_deck.rolling_remove_twist, code.rolling_remove_twist);
+}
+
 // Every declared key can be set with --set (with the value the resolved deck holds, so the
 // deck stays valid) and an undeclared one cannot.
 TEST(Schema, SetAcceptsEveryDeclaredKeyAndNoOther) {
