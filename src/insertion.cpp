@@ -87,6 +87,7 @@ Feed::Feed(const Scene& scene, const MaterialTable& materials)
     radius_.push_back(s.radius);
   }
   state_.fed_volume.assign(fractions_.size(), 0.0);
+  blocked_.assign(scene.species.size(), 0);
   rng_.seed = scene.seed;
   rng_.stream = kFeedStream;
 }
@@ -120,12 +121,14 @@ bool Feed::try_place(int species, std::int64_t attempt, const std::vector<Obstac
                u2 = rng_.uniform(ev, at, 2);
   Vec3 offset;
   if (spec_.shape == InletShape::Circle) {
-    const double reach = std::max(0.0, 0.5 * spec_.diameter - r);
+    const double margin = spec_.placement == FeedPlacement::WholeSphere ? r : 0.0;
+    const double reach = std::max(0.0, 0.5 * spec_.diameter - margin);
     const double rho = reach * std::sqrt(u0), phi = 2.0 * kPi * u1;
     offset = Vec3(rho * std::cos(phi), rho * std::sin(phi), 0);
   } else {
-    offset = Vec3((u0 - 0.5) * std::max(0.0, spec_.length - 2 * r),
-                  (u1 - 0.5) * std::max(0.0, spec_.width - 2 * r), 0);
+    const double margin = spec_.placement == FeedPlacement::WholeSphere ? 2 * r : 0.0;
+    offset = Vec3((u0 - 0.5) * std::max(0.0, spec_.length - margin),
+                  (u1 - 0.5) * std::max(0.0, spec_.width - margin), 0);
   }
   offset.z() = r + u2 * std::max(0.0, spec_.region_height - 2 * r);
   x = spec_.center + offset;
@@ -140,7 +143,10 @@ bool Feed::try_place(int species, std::int64_t attempt, const std::vector<Obstac
 std::vector<NewParticle> Feed::run_event(double t, const std::vector<Obstacle>& obstacles,
                                          ParticleId& next_id, FeedEventReport& report) {
   std::vector<NewParticle> placed;
-  double due = spec_.mass_rate * std::max(0.0, t - spec_.start_time);
+  // An event delivers the mass of the interval it opens, so particles appear at start_time
+  // (before 2026-12-24 an event delivered the interval behind it: nothing at start_time).
+  double due =
+      t >= spec_.start_time ? spec_.mass_rate * (t - spec_.start_time + spec_.interval) : 0;
   if (spec_.target_mass > 0) due = std::min(due, spec_.target_mass);
   std::int64_t attempt = 0;
   report = {};
@@ -153,7 +159,10 @@ std::vector<NewParticle> Feed::run_event(double t, const std::vector<Obstacle>& 
     Vec3 x;
     for (int a = 0; a < spec_.max_attempts && !ok; ++a)
       ok = try_place(k, attempt++, obstacles, placed, x);
-    if (!ok) break; // the region is full for now; the rest is owed to the next event
+    if (!ok) { // the region is full for now; the rest is owed to the next event
+      ++blocked_[static_cast<std::size_t>(k)];
+      break;
+    }
     placed.push_back(NewParticle{next_id++, k, x, spec_.velocity});
     state_.fed_volume[k] += volume_[k];
     mass += mass_[k];

@@ -1,6 +1,7 @@
 // segdem: DEM of size segregation while filling a hopper. `segdem check DECK` validates a deck
 // and prints its derived numbers; `mpirun -n N segdem run DECK --out DIR` runs it.
 #include "segdem/app/allocator.hpp"
+#include "segdem/app/cli_errors.hpp"
 #include "segdem/app/commands.hpp"
 #include "segdem/version.hpp"
 
@@ -68,8 +69,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    code = rank == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
-    if (code != 0) code = 2;
+    code = rank == 0 ? segdem::command_line_exit(app, e) : (e.get_exit_code() == 0 ? 0 : 2);
   }
   MPI_Finalize();
   return code;

@@ -24,6 +24,43 @@ double cn_for_restitution_unclamped(double e, int damping_root) {
   return zeta / std::sqrt(3.0 * damping_root / 20.0);
 }
 
+// x'' = -max(0, x^1.5 + z x^0.25 x'), x(0) = 0, x'(0) = 1 (physics.md 1.3), by classical RK4
+// in the scale-free time; e = -x' where x returns to 0 (linear interpolation within the step).
+double restitution_clamped(double cn, int damping_root) {
+  const double z = cn * std::sqrt(0.75 * damping_root);
+  const auto accel = [z](double x, double v) {
+    const double xp = x > 0 ? x : 0;
+    const double f = xp * std::sqrt(xp) + z * std::sqrt(std::sqrt(xp)) * v;
+    return f > 0 ? -f : 0.0;
+  };
+  constexpr double h = 2e-5;
+  double x = 0, v = 1;
+  for (int i = 0; i < 10'000'000; ++i) {
+    const double k1x = v, k1v = accel(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = accel(x + h * k3x, v + h * k3v);
+    const double x_next = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double v_next = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (i > 0 && x_next <= 0) {
+      const double s = x / (x - x_next); // where x crosses 0 within the step
+      return -(v + s * (v_next - v));
+    }
+    x = x_next, v = v_next;
+  }
+  return 0; // never separated (not reached for 0 <= cn <= 1)
+}
+
+std::optional<double> cn_for_restitution_clamped(double e, int damping_root) {
+  double lo = 0, hi = 1; // e falls as cn rises
+  if (!(e <= 1) || e < restitution_clamped(hi, damping_root)) return std::nullopt;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (restitution_clamped(mid, damping_root) > e ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 namespace {
 
 double shear_modulus(const SpeciesSpec& s) {

@@ -18,12 +18,6 @@ namespace segdem {
 
 namespace {
 
-double max_diameter(const Scene& s) {
-  double d = 0;
-  for (const SpeciesSpec& sp : s.species) d = std::max(d, sp.diameter);
-  return d;
-}
-
 // The spins of the [init] particles, sorted by id.
 std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
   std::vector<std::pair<ParticleId, Vec3>> out;
@@ -34,16 +28,8 @@ std::vector<std::pair<ParticleId, Vec3>> spins_by_id(const InitSpec& init) {
 
 } // namespace
 
-// The automatic cell edge is the largest diameter + skin, or twice the largest diameter + skin
-// when a feed pours particles in: the cell edge caps how far a fast particle may move between
-// rebuilds (AllowanceRule), and with the smallest cells a falling large particle gets half the
-// skin and forces a rebuild every ~7 steps of the paper's feed; the wider cells cost a thicker
-// ghost layer (more halo traffic, not more pairs).
 CellGrid engine_grid(const Scene& s) {
-  const double smallest = max_diameter(s) + s.neighbor.skin;
-  const double automatic = (s.feed.enabled ? 2 : 1) * max_diameter(s) + s.neighbor.skin;
-  const double edge = s.neighbor.cell_size > 0 ? s.neighbor.cell_size : automatic;
-  return CellGrid(s.domain_lo, s.domain_hi, std::max(edge, smallest));
+  return CellGrid(s.domain_lo, s.domain_hi, cell_edge(s));
 }
 
 Simulation::Simulation(const Scene& scene, const Comm& comm)

@@ -62,6 +62,9 @@ public:
 
   FeedState& state() { return state_; }
   const FeedState& state() const { return state_; }
+  // Per species, the events of this process that stopped because a particle of that species
+  // found no place (not checkpointed: a report, not state).
+  const std::vector<std::int64_t>& blocked_events() const { return blocked_; }
 
 private:
   bool try_place(int species, std::int64_t attempt, const std::vector<Obstacle>& obstacles,
@@ -73,6 +76,7 @@ private:
   std::vector<double> fractions_, volume_, mass_, radius_;
   CounterRng rng_;
   FeedState state_;
+  std::vector<std::int64_t> blocked_;
 };
 
 // One-shot random sequential packing of `spec.count` particles in the pack box, clear of the

@@ -4,6 +4,7 @@
 
 #include "segdem/scene.hpp"
 
+#include <optional>
 #include <vector>
 
 namespace segdem {
@@ -65,5 +66,10 @@ double rayleigh_time(const SpeciesSpec& s);
 // and its inverse, for a damping root C (8 or 6).
 double restitution_unclamped(double cn, int damping_root);
 double cn_for_restitution_unclamped(double e, int damping_root);
+// The same with the normal force clamped at >= 0 (the default law), which has no closed form:
+// the scale-free head-on equation of physics.md 1.3 integrated numerically (to ~1e-7), and
+// its inverse by bisection over 0 <= cn <= 1 (nullopt when e is out of that range).
+double restitution_clamped(double cn, int damping_root);
+std::optional<double> cn_for_restitution_clamped(double e, int damping_root);
 
 } // namespace segdem

@@ -1,8 +1,8 @@
 // The validated scene: plain structs in SI units, produced by the deck reader (io/deck.hpp) and
 // consumed by the engine. The initialisers here serve scenes built in code (tests, tools); a
 // deck's defaults are declared with its keys (src/io/deck_keys.cpp), and for the contact law the
-// two agree (test_deck_schema checks it). Nothing here parses, talks MPI or touches HDF5. Every value in a Scene
-// has been checked, so engine code may rely on it without re-validating.
+// two agree (test_deck_schema checks it). Nothing here parses, talks MPI or touches HDF5. Every
+// value in a Scene has been checked, so engine code may rely on it without re-validating.
 #pragma once
 
 #include "segdem/types.hpp"
@@ -41,6 +41,7 @@ enum class WallArm { Material, RMinusDelta, RMinusHalfDelta };
 struct ContactSpec {
   NormalModel normal = NormalModel::HertzDamped;
   double cn = 0.3;          // fraction of critical damping (Table 1 form)
+  double restitution = 0;   // the restitution a deck asked for instead of cn (cn follows); 0: none
   int damping_root = 8;     // the 8 (or 6) under the square root of Table 1
   bool clamp_normal = true; // total normal force >= 0
   TangentialModel tangential = TangentialModel::Mindlin;
@@ -101,6 +102,10 @@ struct WallSpec {
 };
 
 enum class InletShape { Circle, Slot };
+// Where a fed particle may be placed in the inlet: the whole sphere inside it (segdem's
+// default), or only its centre (as LIGGGHTS and LAMMPS insert; the sphere may reach a radius
+// beyond the inlet's edge).
+enum class FeedPlacement { WholeSphere, Center };
 
 // Central charging: particles appear in a prism above the inlet at a mass rate.
 struct FeedSpec {
@@ -118,6 +123,7 @@ struct FeedSpec {
   std::int64_t target_count = 0; // stop after this many particles (0: no count limit)
   double target_mass = 0;        // stop after this mass (0: no mass limit)
   int max_attempts = 0;          // placement attempts per particle per event
+  FeedPlacement placement = FeedPlacement::WholeSphere;
 };
 
 // One-shot loose random packing of the feed mixture inside the walls, for beds and benchmarks.
@@ -228,5 +234,23 @@ struct Scene {
   std::string resolved_toml; // the deck with every default filled in, for logs and snapshots
   std::vector<std::string> warnings; // accepted but questionable choices, printed at start-up
 };
+
+// The edge of the cells the engine tiles the domain with (engine_grid): neighbor.cell_size if
+// set, else the largest diameter + skin, or 1.5 x the largest diameter + skin when a feed pours
+// particles in. The cell edge caps how far a fast particle may move between list updates
+// (AllowanceRule): with the smallest cells a falling large particle gets half the skin and
+// forces an update every ~7 steps of the paper's feed. Wider cells cost a thicker ghost layer
+// (more halo traffic, not more pairs): on the stream scene at 2 ranks 1.5 d (8 mm) halves the
+// ghosts of 2 d (3,150 against 6,180) and the halo refresh (2.6 against 4.8 ns per
+// particle-step) for 13 % more list updates, the same wall time within the noise; the thinner
+// layer is what counts at many ranks (docs/scaling.md). Never below the largest diameter + skin.
+inline double cell_edge(const Scene& s) {
+  double d_max = 0;
+  for (const SpeciesSpec& sp : s.species) d_max = d_max > sp.diameter ? d_max : sp.diameter;
+  const double smallest = d_max + s.neighbor.skin;
+  const double automatic = (s.feed.enabled ? 1.5 : 1) * d_max + s.neighbor.skin;
+  const double edge = s.neighbor.cell_size > 0 ? s.neighbor.cell_size : automatic;
+  return edge > smallest ? edge : smallest;
+}
 
 } // namespace segdem

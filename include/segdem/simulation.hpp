@@ -26,7 +26,7 @@
 namespace segdem {
 
 // The cells the Simulation builds for a scene: edge neighbor.cell_size if set, else largest
-// diameter + skin, or twice the largest diameter + skin with a feed (never below largest
+// diameter + skin, or 1.5 x the largest diameter + skin with a feed (never below largest
 // diameter + skin), tiling the domain.
 CellGrid engine_grid(const Scene& scene);
 

@@ -16,12 +16,13 @@ namespace segdem {
 namespace {
 
 // The resolved deck to a new file (never replacing one), complete or not at all.
-bool write_resolved_deck(const Scene& scene, const std::string& path) {
+// The exit code: 0 written, 2 the file exists (it is never replaced), 4 the write failed.
+int write_resolved_deck(const Scene& scene, const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(path, ec)) {
     std::cerr << "error: --write-resolved '" << path << "' exists; it is not replaced\n";
-    return false;
+    return 2;
   }
   const std::string part = path + ".part";
   {
@@ -31,16 +32,16 @@ bool write_resolved_deck(const Scene& scene, const std::string& path) {
     if (!out) {
       fs::remove(part, ec);
       std::cerr << "error: --write-resolved: cannot write '" << path << "'\n";
-      return false;
+      return 4;
     }
   }
   fs::rename(part, path, ec);
   if (ec) {
     std::cerr << "error: --write-resolved: cannot create '" << path << "': " << ec.message()
               << "\n";
-    return false;
+    return 4;
   }
-  return true;
+  return 0;
 }
 
 std::string fixed(const char* format, double x) {
@@ -65,11 +66,19 @@ std::string accuracy_section(const Scene& scene) {
                     fixed("%.4g", o.speed) +
                     " m/s through the engine, against dt = t_R(min)/400; mean and worst over "
                     "contact phases 0, 1/4, 1/2, 3/4; docs/accuracy-vs-cost.md Table A)\n";
-  if (c.normal == NormalModel::HertzDamped)
-    out += "  cn " + fixed("%.4g", c.cn) + " (damping_root " + std::to_string(c.damping_root) +
-           ") gives e = " + fixed("%.4f", restitution_unclamped(c.cn, c.damping_root)) +
-           " by the closed form without the clamp (physics.md 1.3); measured, with this deck's "
-           "law:\n";
+  if (c.normal == NormalModel::HertzDamped) {
+    const std::string closed = fixed("%.4f", restitution_unclamped(c.cn, c.damping_root));
+    out += "  cn " + fixed("%.6g", c.cn) + " (damping_root " + std::to_string(c.damping_root) +
+           (c.restitution > 0 ? ", from contact.restitution = " + fixed("%.6g", c.restitution)
+                              : std::string()) +
+           ") gives e = " +
+           (c.clamp_normal ? fixed("%.4f", restitution_clamped(c.cn, c.damping_root)) +
+                                 " with the normal force clamped at >= 0 (the scale-free "
+                                 "equation integrated, physics.md 1.3), " +
+                                 closed + " by the closed form without the clamp"
+                           : closed + " by the closed form (no clamp, physics.md 1.3)") +
+           "; measured, with this deck's law:\n";
+  }
   char line[256];
   std::snprintf(line, sizeof line, "  %-14s %9s %7s %17s %17s %17s %19s\n", "contact", "e", "steps",
                 "e error mean/max", "t_c error", "peak overlap err", "45-deg loss error");
@@ -111,7 +120,7 @@ int check_command(const std::string& deck, const std::vector<std::string>& overr
       std::cout << derived_report(scene) << accuracy_section(scene) << "\n"
                 << "deck OK: " << deck << "\n";
       if (!write_resolved.empty()) {
-        if (!write_resolved_deck(scene, write_resolved)) return 1;
+        if (const int code = write_resolved_deck(scene, write_resolved)) return code;
         std::cout << "resolved deck written: " << write_resolved << "\n";
       }
     }

@@ -58,10 +58,13 @@ void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overw
   std::string problem;
   if (comm.is_root()) {
     std::error_code ec;
+    const bool resumable =
+        fs::exists(checkpoint_path(dir, 0), ec) || fs::exists(checkpoint_path(dir, 1), ec);
     if (fs::exists(dir, ec) && !overwrite)
-      problem = "output directory '" + dir +
-                "' already exists; choose another --out, continue it with --resume " + dir +
-                ", or pass --overwrite to write into it";
+      problem = "output directory '" + dir + "' already exists; choose another --out, " +
+                (resumable ? "continue it with --resume " + dir + ", "
+                           : "(it holds no checkpoint to continue from) ") +
+                "or pass --overwrite to write into it";
     else if (!fs::create_directories(dir, ec) && ec)
       problem = "cannot create output directory '" + dir + "': " + ec.message();
     else if (overwrite)
@@ -77,6 +80,7 @@ struct Resume {
   OwnedCheckpoint owned;
   std::string decomposition; // which cell -> rank map the run continues on, for the log
   std::string map_warning;   // a stored map that could not be used, why
+  std::string skipped;       // checkpoints that could not be read, why (one per line)
 };
 
 // Continue on the checkpoint's cell -> rank map when it is for this rank count and this grid
@@ -146,13 +150,17 @@ Resume load_resume(const Comm& comm, const std::string& dir, Simulation& sim) {
                                   scene.domain_lo, scene.domain_hi);
       r.path = candidate;
       r.header = reader.header();
+      r.skipped = notes;
       return r;
     } catch (const CheckpointReadError& e) { // agreed: every rank tries the next one
       notes += "cannot read " + candidate + ": " + e.what() + "\n";
     }
   }
   throw UsageError("--resume " + dir + ": no valid checkpoint (checkpoint_a.h5 / checkpoint_b.h5)" +
-                   (notes.empty() ? std::string() : ":\n" + notes));
+                   (notes.empty() ? std::string(": the run stopped before its first checkpoint")
+                                  : ":\n" + notes) +
+                   "\nnothing to continue from: start the run again with --out " + dir +
+                   " --overwrite");
 }
 
 // Returns the physics changes the user allowed with --allow-deck-change (empty: none).
@@ -231,6 +239,25 @@ std::vector<std::string> recorded_overrides(const std::string& resolved) {
   for (std::string line; std::getline(in, line);)
     if (line.rfind(tag, 0) == 0) out.push_back(line.substr(tag.size()));
   return out;
+}
+
+// One line for the log: what runs (the whole resolved deck is in its file).
+std::string deck_summary(const Scene& s) {
+  std::string species;
+  for (const SpeciesSpec& sp : s.species)
+    species += (species.empty() ? "" : ", ") + sp.name + " " + num(sp.diameter * 1e3) + " mm";
+  std::string sources;
+  const auto add = [&sources](const std::string& x) {
+    sources += (sources.empty() ? "" : ", ") + x;
+  };
+  if (s.init.enabled) add(std::to_string(s.init.particles.size()) + " from [init]");
+  if (s.pack.enabled) add("pack of " + std::to_string(s.pack.count));
+  if (!s.particles.empty()) add(std::to_string(s.particles.size()) + " [[particle]]");
+  if (s.feed.enabled) add("feed " + num(s.feed.mass_rate) + " kg/s");
+  return s.name + ": " + std::to_string(s.species.size()) + " species (" + species + "), " +
+         std::to_string(s.walls.size()) + " walls, " +
+         (sources.empty() ? "no particles" : sources) + ", dt " + num(s.time.dt) + " s, duration " +
+         num(s.time.duration) + " s (" + num(std::round(s.time.duration / s.time.dt)) + " steps)";
 }
 
 std::string set_args(const std::vector<std::string>& overrides) {
@@ -312,6 +339,17 @@ void keep_previous_final(const std::string& path) {
   fs::rename(path, kept, ec);
 }
 
+// ", blocked by species small (12 events), large (3 events)", or "" if no event was blocked.
+std::string blocked_by(const Simulation& sim) {
+  std::string out;
+  const std::vector<std::int64_t>& blocked = sim.feed().blocked_events();
+  for (std::size_t k = 0; k < blocked.size(); ++k)
+    if (blocked[k] > 0)
+      out += (out.empty() ? ", blocked by species " : ", ") + sim.scene().species[k].name + " (" +
+             std::to_string(blocked[k]) + (blocked[k] == 1 ? " event)" : " events)");
+  return out;
+}
+
 // The feed region stays blocked (the heap reached the inlet, or the rate is more than the inlet
 // can take): say so once, while the run goes on.
 void warn_persistent_shortfall(const Simulation& sim, bool& warned) {
@@ -322,15 +360,15 @@ void warn_persistent_shortfall(const Simulation& sim, bool& warned) {
   if (sim.comm().is_root())
     std::cerr << "warning: the feed could not place all it owed for " << kEvents
               << " events in a row (at t = " << sim.time() << " s, " << f.inserted
-              << " inserted): the insertion region is crowded or blocked; lower feed.mass_rate "
-                 "or enlarge the region\n";
+              << " inserted): the insertion region is crowded or blocked" << blocked_by(sim)
+              << "; lower feed.mass_rate or enlarge the region\n";
 }
 
 void print_feed_report(const Simulation& sim, std::ostream& out) {
   const FeedState& f = sim.feed().state();
   out << "feed: " << f.events << " events, " << f.inserted << " particles inserted ("
       << f.inserted_mass << " kg), " << f.shortfall_events
-      << " events could not place all they asked for";
+      << " events could not place all they asked for" << blocked_by(sim);
   if (sim.scene().feed.enabled && sim.scene().feed.target_count > 0 &&
       f.inserted < sim.scene().feed.target_count)
     out << "; WARNING: target of " << sim.scene().feed.target_count << " not reached";
@@ -378,7 +416,7 @@ int run(const RunOptions& opt, const Comm& comm) {
   std::string restart_path;
   std::vector<std::string> deck_change;
   std::vector<std::string> earlier_overrides;
-  std::string decomposition_note, map_warning;
+  std::string decomposition_note, map_warning, skipped_note;
   if (!resuming) prepare_new_output_dir(comm, dir, opt.overwrite);
   std::ostream& log = std::cout;
   Simulation sim(scene, comm);
@@ -427,6 +465,7 @@ int run(const RunOptions& opt, const Comm& comm) {
     }
     decomposition_note = restart->decomposition;
     map_warning = restart->map_warning;
+    skipped_note = restart->skipped;
     restart.reset(); // free the copy read from the file
     if (opt.report_memory) report_memory(comm, "after loading the checkpoint", log);
   }
@@ -441,6 +480,10 @@ int run(const RunOptions& opt, const Comm& comm) {
       log << "resumed from " << restart_path << " at step " << sim.step_index() << "\n";
       log << "decomposition: " << decomposition_note << "\n";
       if (!map_warning.empty()) std::cerr << "warning: " << map_warning << "\n";
+      std::istringstream skipped(skipped_note);
+      for (std::string line; std::getline(skipped, line);)
+        std::cerr << "warning: " << line << " (resumed from " << restart_path
+                  << " instead: the steps after it are run again)\n";
     }
     for (const std::string& d : deck_change)
       log << "deck change allowed (--allow-deck-change), recorded in "
@@ -453,8 +496,13 @@ int run(const RunOptions& opt, const Comm& comm) {
       std::cerr << "warning: the checkpoint was written by a run with" << set_args(dropped)
                 << ", which this resume does not repeat: the deck's value is used (repeat the "
                    "--set to keep it)\n";
-    log << "resolved deck:\n" << scene.resolved_toml << "\n";
-    if (!resuming) std::ofstream(fs::path(dir) / "deck.resolved.toml") << scene.resolved_toml;
+    // The whole resolved deck goes to its file (and into every output file); the log gets one
+    // line. A resume keeps the file of the start: what it changes is outside the physics, or
+    // recorded above as a deck change.
+    const std::string resolved = (fs::path(dir) / "deck.resolved.toml").string();
+    if (!resuming) std::ofstream(resolved) << scene.resolved_toml;
+    log << "deck: " << deck_summary(scene) << "; resolved deck in " << resolved
+        << (resuming ? " (as written at the start)" : "") << "\n";
   }
   StopConditions stop(dir, walltime);
   Progress progress(sim, log, scene.output.progress_interval);
@@ -494,7 +542,6 @@ int run(const RunOptions& opt, const Comm& comm) {
     if (sim.step_index() % 10 == 0 && (reason = stop.poll(comm)) != StopReason::None) break;
   }
   progress.print_now(sim);
-  const double wall = progress.elapsed();
   check_finite(sim, dir, "before the last checkpoint");
   const std::string stop_file = (fs::path(dir) / "STOP").string();
   if (reason != StopReason::None && comm.is_root() && fs::exists(stop_file)) {
@@ -517,6 +564,9 @@ int run(const RunOptions& opt, const Comm& comm) {
     }
   }
   const std::int64_t memory = comm.sum(static_cast<std::int64_t>(sim.memory_bytes()));
+  // After the last checkpoint and the final state, which the output row counts (a wall time
+  // taken before them gave a short resume an output row of 260 %wall and a negative "other").
+  const double wall = progress.elapsed();
   print_timing_table(sim, comm, wall, log);
   balance_log.print_summary(sim, wall, log);
   report_memory(comm, "at the end", log, opt.report_memory);

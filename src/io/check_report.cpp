@@ -238,12 +238,23 @@ std::string feed_section(const Scene& s) {
                    "(" + num(f.interval / s.time.dt) + " steps between insertions)"}});
 }
 
+// Measured by segdem-bench on the stream scene (decks/bench-stream.toml, 30,000 particles, one
+// core of the 2-core development VM, 2026-12-24): the cost of a particle-step in a dense,
+// flowing bed. A fill is cheaper while the vessel is empty.
+constexpr double kNsPerParticleStep = 110;
+
 std::string cost_section(const Scene& s, double total) {
   const double steps = s.time.duration / s.time.dt;
+  const double core_hours = total * steps * kNsPerParticleStep * 1e-9 / 3600;
   return "Cost estimate\n" +
          columns({{"particle-steps", num(total * steps),
                    "= N_total " + count(total) + " x duration / dt " + num(steps) +
-                       " (an upper bound: assumes every particle is present from the start)"}});
+                       " (an upper bound: assumes every particle is present from the start)"},
+                  {"core-hours", num(core_hours),
+                   "at " + num(kNsPerParticleStep) +
+                       " ns per particle-step (segdem-bench on decks/bench-stream.toml, one core "
+                       "of the development VM; measure yours with segdem-bench); divide by the "
+                       "ranks for the wall time at full parallel efficiency"}});
 }
 
 } // namespace
@@ -348,9 +359,14 @@ ImpactEstimate impact_estimate(const Scene& s) {
   } else if (s.pack.enabled) {
     top = s.pack.hi.z(), v0 = s.pack.velocity.norm(), from = "pack.hi z";
   } else if (!s.particles.empty()) {
-    from = "highest [[particle]] z";
-    for (const ParticleSpec& p : s.particles)
-      if (p.position.z() >= top) top = p.position.z(), v0 = p.velocity.norm();
+    // The [[particle]] that would hit hardest: its own speed and its height above the floor.
+    from = "[[particle]] z";
+    double hardest = -1;
+    for (const ParticleSpec& p : s.particles) {
+      const double v = p.velocity.norm(), fall = std::max(0.0, p.position.z() - floor);
+      if (v * v + 2 * g * fall > hardest)
+        hardest = v * v + 2 * g * fall, top = p.position.z(), v0 = v;
+    }
   }
   const double h = std::max(0.0, top - floor);
   ImpactEstimate out;

@@ -2,6 +2,7 @@
 // Scene. The sections with geometry (walls, feed, pack, particles) are in deck_geometry.cpp.
 #include "segdem/io/deck.hpp"
 
+#include "deck_checks.hpp"
 #include "deck_geometry.hpp"
 #include "deck_internal.hpp"
 #include "deck_keys.hpp"
@@ -86,10 +87,33 @@ void read_rolling(const Table& contact, ContactSpec& c) {
   read_keys(section(contact, "rolling", section_keys("contact.rolling")), rolling_table_keys(), c);
 }
 
+// contact.restitution instead of cn: cn is the value that gives it with the deck's law.
+void cn_from_restitution(const Table& t, ContactSpec& c) {
+  if (t.has("cn"))
+    t.fail_value("restitution",
+                 "expected cn or restitution, not both (" + t.quoted("cn") + "): remove one");
+  if (c.normal != NormalModel::HertzDamped)
+    t.fail_value("restitution", "expected contact.normal = \"hertz_damped\" (restitution sets "
+                                "its damping; \"hertz\" is undamped, e = 1)");
+  if (!c.clamp_normal) {
+    c.cn = cn_for_restitution_unclamped(c.restitution, c.damping_root);
+    return;
+  }
+  const std::optional<double> cn = cn_for_restitution_clamped(c.restitution, c.damping_root);
+  if (!cn)
+    t.fail_value("restitution",
+                 "with the normal force clamped at >= 0 (clamp_normal = true) the restitution is "
+                 "at least " +
+                     approx(restitution_clamped(1.0, c.damping_root)) +
+                     " (cn = 1): expected a restitution in that range, or clamp_normal = false");
+  c.cn = *cn;
+}
+
 void read_contact(const Table& root, Scene& s) {
   const Table t = section(root, "contact", section_keys("contact"));
   ContactSpec& c = s.contact;
   read_keys(t, contact_table_keys(), c);
+  if (t.has("restitution")) cn_from_restitution(t, c);
   read_rolling(t, c);
   // `check` refuses what `run` cannot build (the law is chosen from the registry at set-up).
   if (!is_compiled_law(c))
@@ -153,6 +177,36 @@ void read_time(const Table& root, Scene& s) {
   check_step_count(t, s);
 }
 
+// Below one step per contact the contact is not integrated at all, and an overlap beyond the
+// smaller diameter is no longer a contact between two spheres: both are errors.
+void check_contacts_resolvable(const Table& t, Scene& s, const MaterialTable& m,
+                               const ImpactEstimate& v) {
+  const std::string key = s.time.dt_auto && t.has("rayleigh_fraction") ? "rayleigh_fraction" : "dt";
+  for (const ContactType& c : contact_types(s, m)) {
+    if (c.wall && s.walls.empty()) continue;
+    const double t_c = MaterialTable::hertz_contact_time(*c.constants, v.speed);
+    const double overlap = MaterialTable::hertz_peak_overlap(*c.constants, v.speed) / c.d_small;
+    const std::string at =
+        " at the estimated impact speed " + approx(v.speed) + " m/s (" + v.how + ")";
+    if (t_c < s.time.dt) {
+      const std::string what =
+          c.label + " contacts last " + approx(t_c / s.time.dt) + " steps" + at;
+      if (!s.time.allow_large_dt)
+        t.fail_value(key, what + ": expected at least 1 step per contact, dt <= " + approx(t_c) +
+                              " s (10 or more resolve the restitution; see steps/contact in "
+                              "segdem check; time.allow_large_dt = true runs it anyway)");
+      s.warnings.push_back(t.quoted(key) + ": " + what +
+                           ": not even one step per contact; running anyway because "
+                           "time.allow_large_dt = true");
+    }
+    if (overlap > 1)
+      t.fail_value(key, c.label + " impacts reach a peak overlap of " + approx(overlap) +
+                            " times the smaller diameter" + at +
+                            ": expected an overlap below the diameter (a stiffer material, "
+                            "or a lower impact speed)");
+  }
+}
+
 // Few steps per contact at the estimated impact speed, for any pair type and for the walls with
 // their own stiffness (a rigid wall, twice the E*, shortens the contact by 2^(-2/5)): a warning.
 // The Rayleigh-time guard above does not see the speed, the walls or the pair type. Run once
@@ -161,6 +215,7 @@ void check_steps_per_contact(const Table& root, Scene& s) {
   const Table t = section(root, "time", section_keys("time"));
   const MaterialTable materials(s);
   const ImpactEstimate v = impact_estimate(s);
+  check_contacts_resolvable(t, s, materials, v);
   const std::vector<ShortContact> few = short_contacts(s, materials, v.speed);
   if (few.empty()) return;
   double t_min = few.front().t_c;
@@ -267,16 +322,21 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   read_gravity(root, s);
   read_species(root, s);
   read_contact(root, s);
+  check_materials(root, s);
   read_walls(root, s);
   read_init(root, s);
   read_time(root, s);
   read_neighbor(root, s);
   read_feed(root, s);
+  check_cell_count(root, s);
   read_pack(root, s);
+  check_pack_capacity(root, s);
   read_particles(root, s);
+  check_feed_timing(root, s);
   check_steps_per_contact(root, s);
   read_output(root, s);
   read_checkpoint(root, s);
+  check_output_intervals(root, s);
   read_balance(root, s);
   return s;
 }

@@ -1,6 +1,7 @@
 #include "deck_geometry.hpp"
 
 #include "deck_keys.hpp"
+#include "segdem/io/init_state.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -120,8 +121,13 @@ void check_feed_enclosed(const Table& t, const Scene& s) {
 
 void check_feed_in_domain(const Table& t, const Scene& s) {
   const FeedSpec& f = s.feed;
-  const Vec3 half = f.shape == InletShape::Circle ? Vec3(f.diameter / 2, f.diameter / 2, 0)
-                                                  : Vec3(f.length / 2, f.width / 2, 0);
+  Vec3 half = f.shape == InletShape::Circle ? Vec3(f.diameter / 2, f.diameter / 2, 0)
+                                            : Vec3(f.length / 2, f.width / 2, 0);
+  if (f.placement == FeedPlacement::Center) { // a sphere may reach its radius past the edge
+    double r_max = 0;
+    for (const SpeciesSpec& sp : s.species) r_max = std::max(r_max, sp.diameter / 2);
+    half += Vec3(r_max, r_max, 0);
+  }
   const Vec3 lo = f.center - half;
   Vec3 hi = f.center + half;
   hi.z() = f.center.z() + f.region_height;
@@ -145,6 +151,26 @@ void check_no_overlap(const Table& t, const Scene& s, const ParticleSpec& p,
                                           approx(d) + " m < sum of radii " + approx(r + rq) + " m";
     t.fail_value("position", what + ": expected explicit particles not to overlap (set "
                                     "allow_overlap = true in this [[particle]] to accept it)");
+  }
+}
+
+// An explicit particle that starts inside a wall is shot out of it (a sphere half a diameter
+// into the floor left at 11 m/s), and one behind a wall face is outside the vessel.
+void check_clear_of_walls(const Table& t, const Scene& s, const ParticleSpec& p, double r) {
+  for (const WallSpec& w : s.walls) {
+    // As for an [init] state: a resting contact's overlap (well under 5 % of d) is accepted.
+    const double depth = wall_penetration(w.shape, p.position, r);
+    if (depth > kInitWallTolerance * 2 * r)
+      t.fail_value("position", "the particle (radius " + approx(r) + " m) is " + approx(depth) +
+                                   " m into wall '" + w.name + "'" +
+                                   (depth <= 2 * r ? " (" + approx(100 * depth / (2 * r)) +
+                                                         " % of its diameter, more than " +
+                                                         approx(100 * kInitWallTolerance) + " %)"
+                                                   : std::string()) +
+                                   (depth > 2 * r ? ", behind its face (outside the vessel)" : "") +
+                                   ": expected explicit particles clear of the walls (set "
+                                   "allow_overlap = true in this [[particle]] to start in "
+                                   "contact)");
   }
 }
 
@@ -224,6 +250,7 @@ void read_particles(const Table& root, Scene& s) {
     check_box_in_domain(t, "position", "position", "the particle", p.position - reach,
                         p.position + reach, s, " (radius " + approx(r) + " m)");
     if (!p.allow_overlap) check_no_overlap(t, s, p, tables);
+    if (!p.allow_overlap) check_clear_of_walls(t, s, p, r);
     check_clear_of_init(t, p, r, s);
     s.particles.push_back(p);
     tables.push_back(t);

@@ -238,7 +238,21 @@ const std::vector<Key<ContactSpec>>& contact_table_keys() {
                           "normal force; `\"hertz\"` has no damping"));
     v.push_back(real<S>("cn", &S::cn, closed(0, 1, "normal damping, fraction of critical"), 0.3,
                         "normal damping coefficient (Table 1 form); `segdem check` prints the "
-                        "restitution it gives"));
+                        "restitution it gives. Not written to the resolved deck when it comes "
+                        "from `restitution`")
+                    .written_if([](const S& c) { return c.restitution == 0; }));
+    v.push_back(real<S>("restitution", &S::restitution,
+                        {0, true, 1, false, "coefficient of restitution of a head-on impact"},
+                        Derived{"none (`cn` is used)"},
+                        "instead of `cn`: the coefficient of restitution e of a head-on impact, "
+                        "for every pair and speed; segdem sets `cn` to give it with the deck's "
+                        "`damping_root` and `clamp_normal` (the exact closed form without the "
+                        "clamp; with the clamp, e ≥ 0.1196 for root 8, 0.1451 for root 6, from "
+                        "the scale-free equation integrated numerically: physics.md 1.3). "
+                        "Needs `normal = \"hertz_damped\"`; giving both `cn` and `restitution` "
+                        "is an error")
+                    .written_if([](const S& c) { return c.restitution > 0; })
+                    .noted([](const S& c) { return "cn = " + shortest(c.cn); }));
     v.push_back(integer<S>("damping_root", &S::damping_root, {.meaning = "8 or 6"}, 8,
                            "the constant under the square root of the damping term")
                     .typed("`8` \\| `6`")
@@ -424,6 +438,12 @@ const std::vector<Key<FeedSpec>>& feed_table_keys() {
     v.push_back(real<S>("width", &S::width, positive("slot extent along y, m"), kRequired,
                         "slot extent along y, m")
                     .only("slot"));
+    v.push_back(choice<S>("placement", &S::placement, kFeedPlacements, FeedPlacement::WholeSphere,
+                          "where in the inlet a particle is placed: `\"whole_sphere\"`, the "
+                          "whole sphere inside the inlet's `diameter` (or `length` × `width`), "
+                          "so a 10 mm inlet confines the centres of 5 mm spheres to 2.5 mm; "
+                          "`\"center\"`, only the centre inside it, as LIGGGHTS and LAMMPS "
+                          "insert (a sphere may then reach its radius beyond the edge)"));
     v.push_back(real<S>("region_height", &S::region_height,
                         positive("height of the insertion region, m"), kRequired,
                         "height of the insertion region above `center`, m"));
@@ -433,7 +453,9 @@ const std::vector<Key<FeedSpec>>& feed_table_keys() {
                           Vec3(Vec3::Zero()), "initial velocity of inserted particles, m/s"));
     v.push_back(real<S>("start_time", &S::start_time,
                         non_negative("simulated time when feeding starts, s"), 0.0,
-                        "simulated time at which feeding starts, s"));
+                        "simulated time at which feeding starts, s: the first event is at "
+                        "`start_time`, and every event inserts the mass of the interval it "
+                        "opens (`mass_rate × interval`, less what earlier events owed)"));
     v.push_back(real<S>("interval", &S::interval, positive("simulated s between insertion events"),
                         Derived{"`20 * dt`"}, "simulated time between insertion events, s"));
     v.push_back(integer<S>("target_count", &S::target_count,
@@ -542,9 +564,10 @@ const std::vector<Key<ParticleSpec>>& particle_table_keys() {
     v.push_back(vector<S>("omega", &S::omega, "angular velocity, rad/s", Vec3(Vec3::Zero()),
                           "angular velocity, rad/s"));
     v.push_back(boolean<S>("allow_overlap", &S::allow_overlap, false,
-                           "accept an overlap with an earlier `[[particle]]`; without it, "
-                           "overlapping or coincident explicit particles are a deck error (two "
-                           "coincident spheres have no contact normal: NaN from the first step)")
+                           "accept an overlap with an earlier `[[particle]]` or a wall; without "
+                           "it, overlapping or coincident explicit particles are a deck error (two "
+                           "coincident spheres have no contact normal: NaN from the first step), "
+                           "and so is a particle in or behind a wall")
                     .written_if([](const S& p) { return p.allow_overlap; }));
     return v;
   }();

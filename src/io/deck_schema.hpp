@@ -48,6 +48,8 @@ inline constexpr std::array<Choice<BalanceMethod>, 3> kBalanceMethods{
     {{"static", BalanceMethod::Static},
      {"sfc", BalanceMethod::Sfc},
      {"metis", BalanceMethod::Metis}}};
+inline constexpr std::array<Choice<FeedPlacement>, 2> kFeedPlacements{
+    {{"whole_sphere", FeedPlacement::WholeSphere}, {"center", FeedPlacement::Center}}};
 inline constexpr std::array<Choice<InletShape>, 2> kInletShapes{
     {{"circle", InletShape::Circle}, {"slot", InletShape::Slot}}};
 

@@ -232,6 +232,10 @@ std::vector<BadCase> bad_cases() {
                       std::vector<std::string> fragments) {
     return BadCase{n, good("hopper.toml"), {o}, std::move(fragments)};
   };
+  const auto sets = [](const std::string& n, const std::string& deck, std::vector<std::string> o,
+                       std::vector<std::string> fragments) {
+    return BadCase{n, good(deck), std::move(o), std::move(fragments)};
+  };
   return {
       file("typo_key", {"typo_key.toml:23:1:", "unknown key 'contact.mu_p'",
                         "(did you mean 'contact.mu_pp'?)"}),
@@ -355,6 +359,49 @@ std::vector<BadCase> bad_cases() {
       set("set_feed_attempts_huge", "feed.max_attempts=1000000000",
           {"--set feed.max_attempts=1000000000: feed.max_attempts = 1000000000",
            "expected 1 <= max_attempts <= 10000"}),
+      // What `run` could not do, or would do to no purpose, `check` refuses (issue 9, 9-10).
+      set("set_huge_diameter", "species[0].diameter=1e308",
+          {"species[0].diameter = 1e308", "expected a diameter smaller than the domain"}),
+      set("set_huge_density", "species[0].density=1e308",
+          {"species[0].density = 1e308", "the particle mass is inf kg",
+           "expected a diameter, density and Young's modulus whose mass, stiffness and Rayleigh "
+           "time are finite"}),
+      sets("set_huge_domain", "hopper.toml",
+           {"domain.lo=[-1e6,-1e6,-1e6]", "domain.hi=[1e6,1e6,1e6]"},
+           {"domain.hi = [1e6,1e6,1e6]", "cells: expected at most 1e+08 cells",
+            "shrink [domain] to the vessel"}),
+      set("set_feed_after_the_end", "feed.start_time=100",
+          {"feed.start_time = 100", "expected start_time < time.duration", "nothing would run",
+           "the feed would start after the run ends"}),
+      set("set_feed_interval_below_dt", "feed.interval=1e-9",
+          {"feed.interval = 1e-9", "expected interval >= time.dt"}),
+      set("set_snapshot_below_dt", "output.snapshot_interval=1e-9",
+          {"output.snapshot_interval = 1e-9", "expected 0 (no snapshots) or at least time.dt"}),
+      sets("set_contact_below_a_step", "hopper.toml",
+           {"feed.velocity=[0,0,-1e5]", "time.dt=2.5e-5"},
+           {"--set time.dt=2.5e-5: time.dt = 2.5e-5: small-small contacts last 0.5",
+            "expected at least 1 step per contact", "estimated impact speed 1e+05 m/s"}),
+      sets("set_overlap_beyond_diameter", "hopper.toml",
+           {"species[0].youngs_modulus=100", "species[1].youngs_modulus=100"},
+           {"peak overlap of", "times the smaller diameter",
+            "expected an overlap below the diameter"}),
+      sets("set_pack_beyond_its_box", "bed.toml", {"pack.count=1000000"},
+           {"pack.count = 1000000", "of the pack box", "expected at most 0.64"}),
+      sets("set_particle_in_a_wall", "bed.toml", {"particle[0].position=[-0.002,0.0,0.0016]"},
+           {"particle[0].position = [-0.002,0.0,0.0016]", "m into wall 'tilted'",
+            "expected explicit particles clear of the walls", "allow_overlap = true"}),
+      sets("set_particle_outside_the_vessel", "bed.toml", {"particle[0].position=[0.045,0.0,0.2]"},
+           {"m into wall 'tube', behind its face (outside the vessel)"}),
+      // contact.restitution instead of cn (issue 9, 12).
+      sets("set_restitution_and_cn", "bed.toml", {"contact.restitution=0.5"},
+           {"contact.restitution = 0.5", "expected cn or restitution, not both",
+            "contact.cn = 0.1"}),
+      sets("set_restitution_undamped", "hopper.toml",
+           {"contact.restitution=0.5", "contact.normal=hertz"},
+           {"contact.restitution = 0.5", "expected contact.normal = \"hertz_damped\""}),
+      set("set_restitution_below_clamped_range", "contact.restitution=0.05",
+          {"contact.restitution = 0.05", "the restitution is at least 0.1196 (cn = 1)",
+           "or clamp_normal = false"}),
       set("set_short_vector", "domain.lo=[0,0]",
           {"--set domain.lo=[0,0]: domain.lo = [0,0]", "expected an array of 3 numbers",
            "got 2 elements"}),
@@ -437,6 +484,23 @@ TEST(Overrides, ThePapersFrictionSymbolsNameTheirKeys) {
       << s;
   const std::string typo = deck_error(good("hopper.toml"), {"contact.mu_p=0.3"});
   EXPECT_NE(typo.find("(did you mean 'contact.mu_pp'?)"), std::string::npos) << typo;
+}
+
+// contact.restitution sets cn through the deck's own law: the closed form without the clamp,
+// the integrated scale-free equation with it; the resolved deck keeps the restitution.
+TEST(Overrides, RestitutionSetsCnForTheDecksLaw) {
+  const Scene clamped = read_deck(good("hopper.toml"), {"contact.restitution=0.5"});
+  EXPECT_NEAR(restitution_clamped(clamped.contact.cn, 8), 0.5, 1e-9);
+  EXPECT_EQ(clamped.contact.restitution, 0.5);
+  const Scene free =
+      read_deck(good("hopper.toml"), {"contact.restitution=0.5", "contact.clamp_normal=false"});
+  EXPECT_NEAR(free.contact.cn, cn_for_restitution_unclamped(0.5, 8), 1e-15);
+  const Scene root6 =
+      read_deck(good("hopper.toml"), {"contact.restitution=0.5", "contact.damping_root=6"});
+  EXPECT_NEAR(restitution_clamped(root6.contact.cn, 6), 0.5, 1e-9);
+  EXPECT_NE(clamped.resolved_toml.find("restitution = 0.5 # cn = "), std::string::npos);
+  EXPECT_EQ(clamped.resolved_toml.find("\ncn = "), std::string::npos);
+  EXPECT_EQ(parse_deck(clamped.resolved_toml, "resolved.toml").contact.cn, clamped.contact.cn);
 }
 
 TEST(Overrides, LaterOverridesWin) {
@@ -554,6 +618,7 @@ void expect_same(const CylinderWall& a, const CylinderWall& b) {
 void expect_same_contact(const ContactSpec& a, const ContactSpec& b) {
   EXPECT_EQ(a.normal, b.normal);
   EXPECT_EQ(a.cn, b.cn);
+  EXPECT_EQ(a.restitution, b.restitution);
   EXPECT_EQ(a.damping_root, b.damping_root);
   EXPECT_EQ(a.clamp_normal, b.clamp_normal);
   EXPECT_EQ(a.tangential, b.tangential);
@@ -674,7 +739,8 @@ INSTANTIATE_TEST_SUITE_P(
                     std::vector<std::string>{"hopper.toml", "contact.tangential=linear",
                                              "contact.wall_arm=r_minus_delta",
                                              "contact.rolling.normal_force=clamped",
-                                             "contact.rolling.remove_twist=false"}));
+                                             "contact.rolling.remove_twist=false"},
+                    std::vector<std::string>{"hopper.toml", "contact.restitution=0.6"}));
 
 // ------------------------------------------------------------------------- derived report
 

@@ -105,6 +105,8 @@ TEST(Schema, TheResolvedDeckWritesExactlyTheDeclaredKeysOfEveryTable) {
     const Scene s = read_deck(kDeckDir + "/good/" + deck, sets);
     for (const auto& [table, written] : resolved_tables(s)) {
       std::set<std::string> declared = names(schema_keys(table));
+      if (table == "contact") // cn and restitution are alternatives: one is written
+        declared.erase(s.contact.restitution > 0 ? "cn" : "restitution");
       if (table == "feed") { // less the size keys of the other inlet shape
         if (s.feed.shape == InletShape::Circle)
           declared.erase("length"), declared.erase("width");

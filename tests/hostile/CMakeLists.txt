@@ -10,6 +10,9 @@ set(SEGDEM_PROBES
     stop_file_is_consumed
     resume_complete
     resume_over_run
+    resume_unreadable_newest
+    no_checkpoint_yet
+    cli_errors_prefixed
     deck_change_merges
     merge_never_overwrites_input
     sigterm_during_feed)

@@ -141,6 +141,36 @@ resume_over_run)
   expect 2 log2 "^error: --resume out: time.duration = 0.001 s ends at step 100, before its newest checkpoint out/checkpoint_.\.h5 is at step 300 \(t = 0.003 s\): nothing would run; expected time.duration > 0.003 s"
   [ "$(listing out)" = "$before" ] || fail "the refused resume changed the folder"
   ;;
+resume_unreadable_newest)
+  # An unreadable newest checkpoint was skipped without a word before: the resume went back to
+  # the older one and ran its steps again silently. Now it says which file and why.
+  run log run "$deck" --out out --set time.duration=0.003 --set checkpoint.interval=0.001
+  expect 0 log "final state: out/final.h5"
+  newest=$(ls -t out/checkpoint_?.h5 | head -n1)
+  head -c 3000 "$newest" >cut.h5 && mv cut.h5 "$newest"
+  run log2 run "$deck" --resume out --set time.duration=0.004 --set checkpoint.interval=0.001
+  expect 0 log2 "^warning: skipped $newest: .* \(resumed from out/checkpoint_.\.h5 instead: the steps after it are run again\)"
+  ;;
+no_checkpoint_yet)
+  # A run that ended before its first checkpoint left a folder that --resume refused and that
+  # --out sent back to --resume. Now both say there is nothing to continue and how to restart.
+  mkdir out && echo "partial" >out/snap_000000.h5
+  run log run "$deck" --resume out
+  expect 2 log "^error: --resume out: no valid checkpoint" "start the run again with --out out --overwrite"
+  run log2 run "$deck" --out out
+  expect 2 log2 "^error: output directory 'out' already exists; choose another --out, \(it holds no checkpoint to continue from\) or pass --overwrite"
+  ;;
+cli_errors_prefixed)
+  # Command-line errors had no "error:" prefix before (deck errors had it).
+  run log run "$deck"
+  expect 2 log "^error: run: needs --out DIR" "--help' for the usage"
+  run log2 run "$deck" --out x --no-such-flag
+  expect 2 log2 "^error: The following argument was not expected: --no-such-flag"
+  run log3 check
+  expect 2 log3 "^error: deck is required"
+  run log4 keys no_such_table
+  expect 2 log4 "^error: unknown deck table 'no_such_table': expected one of run, domain"
+  ;;
 deck_change_merges)
   # --allow-deck-change made a run segdem-merge refused; --skip-bad then dropped every later
   # snapshot. Now the change is recorded and merges, and is named in the merged file.

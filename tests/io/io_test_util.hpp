@@ -61,7 +61,13 @@ struct Synthetic {
   int contacts;
 };
 
-inline Synthetic synthetic(std::int64_t k, int frame = 0) {
+// finite: no infinity or NaN among the special values (a merge refuses them: NaN means
+// "absent" in its output), the other special values kept.
+inline Synthetic synthetic(std::int64_t k, int frame = 0, bool finite = false) {
+  const auto special = [finite](std::int64_t j) {
+    const double x = test::special(j);
+    return finite && !std::isfinite(x) ? 0.5 + double(j % 8) : x;
+  };
   Synthetic s;
   s.id = (k * 7919 + 13) % 100003; // unique for k < 100003, not in k order
   s.species = std::int32_t(k % 3);

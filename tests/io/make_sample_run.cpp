@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
         for (int k = 0; k < counts[frame]; ++k) {
           if (frame == 3 && k == 2) continue; // particle 2 left through the outlet
           if ((k + frame) % comm.size() == comm.rank())
-            segdem::test::push(p, segdem::test::synthetic(k, frame));
+            segdem::test::push(p, segdem::test::synthetic(k, frame, true)); // finite: it is merged
         }
         p.n_owned = p.size();
         const segdem::SnapshotMeta meta = segdem::test::sample_meta(100 * frame, 0.5 * frame);

@@ -5,8 +5,10 @@
 #include "segdem/io/h5_file.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -32,7 +34,7 @@ protected:
 
   std::string write(const Frame& f, int frame_no, SnapshotMeta meta = {}, bool forces = true) {
     Particles p;
-    for (std::int64_t k : f.ks) test::push(p, synthetic(k, frame_no));
+    for (std::int64_t k : f.ks) test::push(p, synthetic(k, frame_no, true));
     p.n_owned = p.size();
     if (meta.deck_text.empty()) meta = test::sample_meta(f.step, f.time);
     meta.step = f.step;
@@ -92,11 +94,11 @@ TEST_F(Merge, EveryValueEqualsTheSnapshotValue) {
   ASSERT_EQ(ids.size(), 20u);
   EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end()));
   std::map<ParticleId, std::int64_t> k_of; // id -> global index k
-  for (std::int64_t k = 0; k < 20; ++k) k_of[synthetic(k).id] = k;
+  for (std::int64_t k = 0; k < 20; ++k) k_of[synthetic(k, 0, true).id] = k;
   for (std::size_t j = 0; j < ids.size(); ++j) {
     ASSERT_TRUE(k_of.count(ids[j]));
-    EXPECT_EQ(species[j], synthetic(k_of[ids[j]]).species);
-    EXPECT_TRUE(same_bits(radius[j], synthetic(k_of[ids[j]]).radius));
+    EXPECT_EQ(species[j], synthetic(k_of[ids[j]], 0, true).species);
+    EXPECT_TRUE(same_bits(radius[j], synthetic(k_of[ids[j]], 0, true).radius));
   }
   const auto steps = h5::read_all<std::int64_t>(h5::open_dataset(f, "particles/all/velocity/step"));
   const auto times = h5::read_all<double>(h5::open_dataset(f, "particles/all/omega/time"));
@@ -114,7 +116,7 @@ TEST_F(Merge, EveryValueEqualsTheSnapshotValue) {
     const std::set<std::int64_t> present(frames[t].ks.begin(), frames[t].ks.end());
     for (std::size_t j = 0; j < 20; ++j) {
       const std::int64_t k = k_of[ids[j]];
-      const test::Synthetic e = synthetic(k, int(t));
+      const test::Synthetic e = synthetic(k, int(t), true);
       const std::size_t at = (t * 20 + j) * 3;
       if (present.count(k)) {
         EXPECT_TRUE(same_bits(Vec3(pos[at], pos[at + 1], pos[at + 2]), e.x)) << t << " " << k;
@@ -148,10 +150,26 @@ TEST_F(Merge, TruncatedSnapshotIsNamed) {
 TEST_F(Merge, DuplicateIdIsNamed) {
   const std::string bad = write({5, 0.5, {0, 1, 2, 1}}, 0);
   const std::string msg = error_of();
-  EXPECT_NE(msg.find("'" + bad + "': particle id " + std::to_string(synthetic(1).id) +
+  EXPECT_NE(msg.find("'" + bad + "': particle id " + std::to_string(synthetic(1, 0, true).id) +
                      " appears more than once"),
             std::string::npos)
       << msg;
+}
+
+// NaN means "absent" in the merged file: a NaN in a snapshot is refused, not merged into one.
+TEST_F(Merge, NonFiniteValueIsNamed) {
+  Particles p;
+  for (std::int64_t k : {0, 1, 2}) test::push(p, synthetic(k, 0, true));
+  p.n_owned = p.size();
+  p.v[1].y() = std::numeric_limits<double>::quiet_NaN();
+  const std::string path = dir_ + "/" + snapshot_file_name(0);
+  write_snapshot(self_, path, p, test::sample_meta(5, 0.5), SnapshotOptions{true});
+  const std::string msg = error_of();
+  EXPECT_NE(msg.find("'" + path + "' /particles/all/velocity row 1 (id " +
+                     std::to_string(synthetic(1, 0, true).id) + "): not finite"),
+            std::string::npos)
+      << msg;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/run.h5"));
 }
 
 TEST_F(Merge, ForeignDeckIsNamed) {
@@ -170,13 +188,13 @@ TEST_F(Merge, TimeMustIncreaseAndIdentitiesMustAgree) {
   EXPECT_NE(error_of().find("'" + late + "': time"), std::string::npos) << error_of();
   std::filesystem::remove(late);
   Particles p;
-  test::push(p, synthetic(0));
+  test::push(p, synthetic(0, 0, true));
   p.radius[0] *= 2; // the same id with another radius
   p.n_owned = 1;
   const std::string changed = dir_ + "/" + snapshot_file_name(5);
   write_snapshot(self_, changed, p, test::sample_meta(50, 5.0));
   const std::string msg = error_of();
-  EXPECT_NE(msg.find("'" + changed + "': particle " + std::to_string(synthetic(0).id)),
+  EXPECT_NE(msg.find("'" + changed + "': particle " + std::to_string(synthetic(0, 0, true).id)),
             std::string::npos)
       << msg;
   EXPECT_NE(msg.find("radius"), std::string::npos) << msg;
@@ -250,8 +268,14 @@ TEST_F(Merge, ExecutableExitCodes) {
   EXPECT_EQ(run_exe("'" + dir_ + "/nowhere'", err), 2);
   EXPECT_EQ(slurp(err).rfind("error: ", 0), 0u) << slurp(err);
   EXPECT_EQ(run_exe("--no-such-flag '" + dir_ + "'", err), 2);
+  EXPECT_EQ(slurp(err).rfind("error: ", 0), 0u) << slurp(err);
   EXPECT_EQ(run_exe("--help", err), 0);
+  EXPECT_EQ(run_exe("--version", err), 0);
+  EXPECT_EQ(slurp(err).find("error"), std::string::npos) << slurp(err);
   growing();
+  // A write failure is 4, as for segdem run and check; nothing is left behind.
+  EXPECT_EQ(run_exe("'" + dir_ + "' -o '" + dir_ + "/no/such/dir/out.h5'", err), 4) << slurp(err);
+  EXPECT_EQ(slurp(err).rfind("error: ", 0), 0u) << slurp(err);
   EXPECT_EQ(run_exe("'" + dir_ + "' -o '" + dir_ + "/out.h5'", err), 0) << slurp(err);
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/out.xdmf"));
   EXPECT_EQ(run_exe("'" + dir_ + "' -o '" + dir_ + "/out.h5'", err), 2);

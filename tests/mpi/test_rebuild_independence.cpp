@@ -28,7 +28,7 @@ namespace {
 Scene pour_scene(double skin) {
   Scene s = scenes::paper_scene(2e-5, 1.0);
   s.name = "pour";
-  s.seed = 7;
+  s.seed = 8; // a pour whose 2-rank run hands a mover on the cone over (checked below)
   s.domain_lo = Vec3(-0.05, -0.05, -0.005);
   s.domain_hi = Vec3(0.05, 0.05, 0.09);
   s.gravity = Vec3(0, 0, -9.81);

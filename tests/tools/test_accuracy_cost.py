@@ -118,7 +118,8 @@ sel = (z >= z0) & (z < z1)
 R = lambda zz: 0.006 + (0.045 - 0.006) * zz / 0.06
 v = np.pi * (z1 - z0) * (R(z0) ** 2 + R(z0) * R(z1) + R(z1) ** 2) / 3
 phi = np.sum(4 / 3 * np.pi * rad[sel] ** 3) / v
-check(abs(seed["phi"] - phi) < 1e-12 and 0.3 < phi < 0.7, f"solid fraction {phi:.4f} recomputed")
+# (0.2 s in, the tiny fill is still pouring: its lower half holds 0.14 ... 0.43 over the seeds.)
+check(abs(seed["phi"] - phi) < 1e-12 and 0.1 < phi < 0.7, f"solid fraction {phi:.4f} recomputed")
 table_a = text.split("### A.2")[1].split("## Table B")[0]
 table_b = text.split("## Table B")[1].split("## Table C")[0]
 check("| 0.3 |" in table_a and "| 0.433 |" in table_a, "Table A lists both planned dt rows")

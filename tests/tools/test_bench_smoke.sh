@@ -27,5 +27,8 @@ for bad in "--steps 99999999999999999999" "--steps -5" "--steps 0" "--settle-ste
   set -e
   [ "$code" = 2 ] || fail "segdem-bench $bad: exit $code, expected 2: $(cat "$work/bad.log")"
   [ -s "$work/bad.log" ] || fail "segdem-bench $bad: no message"
+  grep -q "^error: " "$work/bad.log" || fail "segdem-bench $bad: no 'error:' prefix: $(cat "$work/bad.log")"
 done
+"$bench" --version >"$work/version.log" 2>&1 || fail "segdem-bench --version: exit $?"
+grep -q "(git " "$work/version.log" || fail "segdem-bench --version printed: $(cat "$work/version.log")"
 echo "PASS"

@@ -44,7 +44,35 @@ check(set(rows) == {"small-small", "small-large", "large-large", "small-wall", "
       f"one row per contact type: {sorted(rows)}")
 zeta = 0.3 * math.sqrt(3 * 8 / 20)
 closed = math.exp(-math.pi * zeta / math.sqrt(1 - zeta * zeta))
-check(f"gives e = {closed:.4f} by the closed form" in text, f"closed-form e = {closed:.4f} printed")
+
+
+def clamped_restitution(cn, root, h=1e-5):
+    """physics.md 1.3's scale-free equation with the force clamped at >= 0, by RK4 here."""
+    z = cn * math.sqrt(0.75 * root)
+
+    def acc(x, v):
+        x = max(x, 0.0)
+        f = x ** 1.5 + z * x ** 0.25 * v
+        return -f if f > 0 else 0.0
+    x, v, first = 0.0, 1.0, True
+    while True:
+        k1 = (v, acc(x, v))
+        k2 = (v + h / 2 * k1[1], acc(x + h / 2 * k1[0], v + h / 2 * k1[1]))
+        k3 = (v + h / 2 * k2[1], acc(x + h / 2 * k2[0], v + h / 2 * k2[1]))
+        k4 = (v + h * k3[1], acc(x + h * k3[0], v + h * k3[1]))
+        xn = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        vn = v + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        if not first and xn <= 0:
+            return -(v + x / (x - xn) * (vn - v))
+        x, v, first = xn, vn, False
+
+
+clamped = clamped_restitution(0.3, 8)
+check(abs(clamped - 0.4231) < 1e-4, f"the independent RK4 gives physics.md's 0.4231: {clamped}")
+check(f"gives e = {clamped:.4f} with the normal force clamped" in text,
+      f"clamped e = {clamped:.4f} printed")
+check(f"{closed:.4f} by the closed form without the clamp" in text,
+      f"closed-form e = {closed:.4f} printed")
 for label, (e, steps, e_mean, e_worst, tc_mean, tc_worst) in rows.items():
     check(abs(e - 0.4231) < 3e-4, f"{label}: converged e {e} is physics.md's clamped 0.4231")
     check(e_mean < 0 and abs(e_worst) >= abs(e_mean), f"{label}: a low bias, worst >= mean")

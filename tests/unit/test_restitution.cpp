@@ -321,4 +321,28 @@ TEST(Restitution, InverseMappingRoundTrip) {
   EXPECT_NEAR(cn_for_restitution_unclamped(0.3352, 8), 0.3, 1e-4);
 }
 
+// The clamped restitution the deck key contact.restitution is mapped through: the library's
+// integration against this file's scale-free reference and physics.md 1.3's table, and its
+// inverse.
+TEST(Restitution, ClampedMappingAndItsInverse) {
+  for (const double cn : {0.05, 0.1, 0.3, 0.5, 0.8, 1.0})
+    for (const int root : {8, 6})
+      EXPECT_NEAR(restitution_clamped(cn, root), phys::scaled_impact(cn, root, true).e, 2e-7)
+          << "cn " << cn << ", C " << root;
+  EXPECT_NEAR(restitution_clamped(0.3, 8), 0.4231, 5e-5);
+  EXPECT_NEAR(restitution_clamped(1.0, 8), 0.1196, 5e-5);
+  EXPECT_NEAR(restitution_clamped(0.5, 6), 0.3134, 5e-5);
+  EXPECT_NEAR(restitution_clamped(0.0, 8), 1.0, 1e-7);
+  for (const double e : {0.15, 0.3, 0.4231, 0.5, 0.7, 0.9, 0.99})
+    for (const int root : {8, 6}) {
+      const std::optional<double> cn = cn_for_restitution_clamped(e, root);
+      ASSERT_TRUE(cn) << "e " << e;
+      EXPECT_NEAR(restitution_clamped(*cn, root), e, 1e-9) << "e " << e << ", C " << root;
+    }
+  EXPECT_NEAR(*cn_for_restitution_clamped(0.4231, 8), 0.3, 2e-4);
+  // Below e(cn = 1) no cn in the deck's range gives it.
+  EXPECT_FALSE(cn_for_restitution_clamped(0.1, 8));
+  EXPECT_FALSE(cn_for_restitution_clamped(1.1, 8));
+}
+
 } // namespace

@@ -6,9 +6,11 @@
 //   mpirun -n N segdem-bench DECK [--settle-steps S] [--steps M] [--set key=value ...]
 //                                 [--json FILE]
 #include "segdem/app/allocator.hpp"
+#include "segdem/app/cli_errors.hpp"
 #include "segdem/io/deck.hpp"
 #include "segdem/io/json.hpp"
 #include "segdem/simulation.hpp"
+#include "segdem/version.hpp"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -173,6 +175,8 @@ int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   segdem::keep_freed_memory(); // after MPI_Init, which may set the heap's thresholds itself
   CLI::App app{"segdem-bench: time a deck after filling or settling it"};
+  app.set_version_flag("--version",
+                       std::string(segdem::kVersion) + " (git " + segdem::kGitSha + ")");
   std::string deck, json_path;
   std::vector<std::string> sets;
   std::int64_t settle = 0, steps = 1000;
@@ -237,8 +241,7 @@ int main(int argc, char** argv) {
         }
       }
     } catch (const CLI::ParseError& e) {
-      code = app.exit(e);
-      if (code != 0) code = 2;
+      code = comm.is_root() ? segdem::command_line_exit(app, e) : (e.get_exit_code() == 0 ? 0 : 2);
     } catch (const DeckError& e) {
       if (comm.is_root()) std::cerr << "error: " << e.what() << "\n";
       code = 2;

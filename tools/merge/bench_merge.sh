@@ -2,9 +2,10 @@
 # Benchmark of the output path (figures only, no pass/fail):
 #   1. bench-io writes SNAPSHOTS x PARTICLES synthetic snapshots collectively on RANKS ranks;
 #   2. segdem-merge merges them, timed by /usr/bin/time -v (wall time, peak RSS).
-# Usage: tools/merge/bench_merge.sh BUILD_DIR [WORK_DIR] [RANKS] [SNAPSHOTS] [PARTICLES]
+# Usage: tools/merge/bench_merge.sh [BUILD_DIR] [WORK_DIR] [RANKS] [SNAPSHOTS] [PARTICLES]
+# BUILD_DIR defaults to the repository's build/.
 set -euo pipefail
-build=${1:?usage: bench_merge.sh BUILD_DIR [WORK_DIR] [RANKS] [SNAPSHOTS] [PARTICLES]}
+build=${1:-$(cd "$(dirname "$0")/../.." && pwd)/build}
 work=${2:-$(mktemp -d /tmp/segdem-bench-io.XXXXXX)}
 ranks=${3:-2}
 snapshots=${4:-100}

@@ -1,6 +1,9 @@
 // segdem-merge RUN_DIR [-o OUT] [--skip-bad] [--overwrite]
-// Exit status: 0 success, 1 failure writing the output, 2 bad input or bad arguments.
+// Exit status: 0 success, 2 bad input or bad arguments, 4 failure writing the output (as
+// segdem run and check).
 #include "merge.hpp"
+#include "segdem/app/cli_errors.hpp"
+#include "segdem/version.hpp"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -16,14 +19,12 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", opt.output, "output file (default RUN_DIR/run.h5)");
   app.add_flag("--skip-bad", opt.skip_bad, "warn about a bad snapshot and leave it out");
   app.add_flag("--overwrite", opt.overwrite, "replace an existing output file");
+  app.set_version_flag("--version",
+                       std::string(segdem::kVersion) + " (git " + segdem::kGitSha + ")");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "error: " << e.what() << "\n"
-              << "run 'segdem-merge --help' for usage\n";
-    return 2;
+    return segdem::command_line_exit(app, e);
   }
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -43,6 +44,6 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return 4;
   }
 }

@@ -6,6 +6,7 @@
 #include "segdem/version.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -128,6 +129,24 @@ void write_row(const h5::Object& value, std::size_t t, std::size_t n_max, const 
   h5::write_rows(value, h5::native_type(c.type), t, 1, row.data());
 }
 
+// A NaN in the merged file means "absent", so a NaN (or an infinity) in a snapshot would be
+// merged into a lie: refuse it, naming the file, the dataset and the first bad row.
+void check_finite(const std::string& path, const SnapshotColumn& c, const std::vector<char>& column,
+                  const std::vector<std::int64_t>& ids) {
+  if (c.type != ElementType::Float64) return;
+  const std::size_t width = std::size_t(c.components);
+  for (std::size_t j = 0; j < ids.size(); ++j)
+    for (std::size_t k = 0; k < width; ++k) {
+      double x;
+      std::memcpy(&x, &column[(j * width + k) * sizeof(double)], sizeof x);
+      if (std::isfinite(x)) continue;
+      throw MergeError("'" + path + "' /particles/all/" + c.name + " row " + std::to_string(j) +
+                       " (id " + std::to_string(ids[j]) + "): not finite (" + std::to_string(x) +
+                       "): a snapshot segdem wrote holds finite values only, so the file is "
+                       "damaged: remove or restore it and merge again");
+    }
+}
+
 void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& values,
                    std::vector<h5::Object>& observables) {
   std::vector<char> row;
@@ -149,8 +168,10 @@ void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& val
     for (std::size_t j = 0; j < s.size(); ++j)
       slot[j] = std::size_t(std::lower_bound(index.ids.begin(), index.ids.end(), s.id[j]) -
                             index.ids.begin());
-    for (std::size_t k = 0; k < series.size(); ++k)
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      check_finite(e.path, series[k], columns[k], s.id);
       write_row(values[series[k].name], t, n_max, series[k], slot, columns[k], row);
+    }
     for (std::size_t k = 0; k < index.observables.size(); ++k) {
       double v = kFillFloat;
       for (const auto& [name, x] : e.observables)
