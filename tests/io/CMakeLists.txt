@@ -48,3 +48,10 @@ set_tests_properties(io_xdmf_merged io_read_output_example PROPERTIES
                      FIXTURES_REQUIRED "io_sample_written;io_sample_merged")
 set_tests_properties(io_xdmf_snapshots io_xdmf_merged io_read_output_example PROPERTIES
                      LABELS "io;python" TIMEOUT 120 ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")
+
+# The merged trajectory walks as H5MD 1.1 requires (a checker written from the standard).
+add_test(NAME io_merged_is_h5md
+         COMMAND ${PY} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5md.py ${SAMPLE_DIR}/run.h5)
+set_tests_properties(io_merged_is_h5md PROPERTIES FIXTURES_REQUIRED
+                     "io_sample_written;io_sample_merged" LABELS "io;python" TIMEOUT 120
+                     ENVIRONMENT "HDF5_USE_FILE_LOCKING=FALSE")

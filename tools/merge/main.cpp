@@ -13,7 +13,7 @@
 int main(int argc, char** argv) {
   segdem::merge::MergeOptions opt;
   CLI::App app{"Merge the snapshots of a segdem run into one trajectory file sorted by particle "
-               "id (H5MD-style), plus an XDMF index for ParaView.",
+               "id (H5MD 1.1), plus an XDMF index for ParaView.",
                "segdem-merge"};
   app.add_option("RUN_DIR", opt.run_dir, "directory holding snap_NNNNNN.h5")->required();
   app.add_option("-o,--output", opt.output, "output file (default RUN_DIR/run.h5)");

@@ -89,6 +89,9 @@ void write_metadata(const h5::Object& file, const RunIndex& index) {
   const char* user = std::getenv("USER");
   h5::write_attr(h5::create_group(h5md, "author"), "name",
                  std::string(user && *user ? user : "unknown"));
+  // The unit attributes are those of the H5MD units module, which H5MD asks to be declared.
+  h5::write_attr(h5::create_group(h5md, "modules/units"), "version",
+                 std::vector<std::int32_t>{1, 0});
   h5::Object creator = h5::create_group(h5md, "creator");
   h5::write_attr(creator, "name", std::string("segdem-merge"));
   h5::write_attr(creator, "version", std::string(kVersion));
@@ -97,7 +100,10 @@ void write_metadata(const h5::Object& file, const RunIndex& index) {
   h5::write_attr(box, "dimension", std::int64_t(3));
   h5::write_attr(box, "boundary", std::vector<std::string>{"none", "none", "none"});
   const Vec3 lo = index.box_lo, hi = index.box_hi, e = hi - lo;
-  h5::write_attr(box, "edges", std::vector<double>{e.x(), e.y(), e.z()});
+  // H5MD 1.1: a box that does not change has its edges as a dataset of D values.
+  h5::write_attr(
+      write_table(box, "edges", H5T_IEEE_F64LE, std::vector<double>{e.x(), e.y(), e.z()}), "unit",
+      std::string("m"));
   h5::write_attr(box, "lo", std::vector<double>{lo.x(), lo.y(), lo.z()});
   h5::write_attr(box, "hi", std::vector<double>{hi.x(), hi.y(), hi.z()});
 
