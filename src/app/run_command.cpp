@@ -61,10 +61,10 @@ void prepare_new_output_dir(const Comm& comm, const std::string& dir, bool overw
     const bool resumable =
         fs::exists(checkpoint_path(dir, 0), ec) || fs::exists(checkpoint_path(dir, 1), ec);
     if (fs::exists(dir, ec) && !overwrite)
-      problem = "output directory '" + dir + "' already exists; choose another --out, " +
-                (resumable ? "continue it with --resume " + dir + ", "
-                           : "(it holds no checkpoint to continue from) ") +
-                "or pass --overwrite to write into it";
+      problem = "output directory '" + dir + "' already exists" +
+                (resumable ? "; choose another --out, continue it with --resume " + dir + ","
+                           : " and holds no checkpoint to continue from; choose another --out") +
+                " or pass --overwrite to write into it";
     else if (!fs::create_directories(dir, ec) && ec)
       problem = "cannot create output directory '" + dir + "': " + ec.message();
     else if (overwrite)
@@ -157,7 +157,8 @@ Resume load_resume(const Comm& comm, const std::string& dir, Simulation& sim) {
     }
   }
   throw UsageError("--resume " + dir + ": no valid checkpoint (checkpoint_a.h5 / checkpoint_b.h5)" +
-                   (notes.empty() ? std::string(": the run stopped before its first checkpoint")
+                   (notes.empty() ? std::string(": there is none (the run stopped before its "
+                                                "first checkpoint, or this is no run folder)")
                                   : ":\n" + notes) +
                    "\nnothing to continue from: start the run again with --out " + dir +
                    " --overwrite");
@@ -255,7 +256,7 @@ std::string deck_summary(const Scene& s) {
   if (!s.particles.empty()) add(std::to_string(s.particles.size()) + " [[particle]]");
   if (s.feed.enabled) add("feed " + num(s.feed.mass_rate) + " kg/s");
   return s.name + ": " + std::to_string(s.species.size()) + " species (" + species + "), " +
-         std::to_string(s.walls.size()) + " walls, " +
+         std::to_string(s.walls.size()) + (s.walls.size() == 1 ? " wall, " : " walls, ") +
          (sources.empty() ? "no particles" : sources) + ", dt " + num(s.time.dt) + " s, duration " +
          num(s.time.duration) + " s (" + num(std::round(s.time.duration / s.time.dt)) + " steps)";
 }
@@ -483,14 +484,17 @@ int run(const RunOptions& opt, const Comm& comm) {
       std::istringstream skipped(skipped_note);
       for (std::string line; std::getline(skipped, line);)
         std::cerr << "warning: " << line << " (resumed from " << restart_path
-                  << " instead: the steps after it are run again)\n";
+                  << " instead: any steps the skipped file had beyond it are run again)\n";
     }
     for (const std::string& d : deck_change)
       log << "deck change allowed (--allow-deck-change), recorded in "
           << (fs::path(dir) / kDeckChangesFile).string() << ": " << d << "\n";
+    // An earlier --set whose key this resume does not set again (by any value) is dropped.
+    const auto key_of = [](const std::string& o) { return o.substr(0, o.find('=')); };
     std::vector<std::string> dropped;
     for (const std::string& o : earlier_overrides)
-      if (std::find(opt.overrides.begin(), opt.overrides.end(), o) == opt.overrides.end())
+      if (std::none_of(opt.overrides.begin(), opt.overrides.end(),
+                       [&](const std::string& now) { return key_of(now) == key_of(o); }))
         dropped.push_back(o);
     if (!dropped.empty())
       std::cerr << "warning: the checkpoint was written by a run with" << set_args(dropped)
@@ -501,7 +505,7 @@ int run(const RunOptions& opt, const Comm& comm) {
     // recorded above as a deck change.
     const std::string resolved = (fs::path(dir) / "deck.resolved.toml").string();
     if (!resuming) std::ofstream(resolved) << scene.resolved_toml;
-    log << "deck: " << deck_summary(scene) << "; resolved deck in " << resolved
+    log << "scene: " << deck_summary(scene) << "; resolved deck in " << resolved
         << (resuming ? " (as written at the start)" : "") << "\n";
   }
   StopConditions stop(dir, walltime);

@@ -179,7 +179,7 @@ void read_time(const Table& root, Scene& s) {
 
 // Below one step per contact the contact is not integrated at all, and an overlap beyond the
 // smaller diameter is no longer a contact between two spheres: both are errors.
-void check_contacts_resolvable(const Table& t, Scene& s, const MaterialTable& m,
+void check_contacts_resolvable(const Table& root, const Table& t, Scene& s, const MaterialTable& m,
                                const ImpactEstimate& v) {
   const std::string key = s.time.dt_auto && t.has("rayleigh_fraction") ? "rayleigh_fraction" : "dt";
   for (const ContactType& c : contact_types(s, m)) {
@@ -199,11 +199,18 @@ void check_contacts_resolvable(const Table& t, Scene& s, const MaterialTable& m,
                            ": not even one step per contact; running anyway because "
                            "time.allow_large_dt = true");
     }
-    if (overlap > 1)
-      t.fail_value(key, c.label + " impacts reach a peak overlap of " + approx(overlap) +
-                            " times the smaller diameter" + at +
-                            ": expected an overlap below the diameter (a stiffer material, "
-                            "or a lower impact speed)");
+    if (overlap > 1) {
+      // The material is what to change (a softer one gives the deeper overlap): name the
+      // Young's modulus of the species of the smaller diameter.
+      const std::vector<Table> species = root.tables("species");
+      std::size_t k = 0;
+      while (k + 1 < s.species.size() && s.species[k].diameter != c.d_small) ++k;
+      species[k].fail_value("youngs_modulus", c.label + " impacts reach a peak overlap of " +
+                                                  approx(overlap) + " times the smaller diameter" +
+                                                  at +
+                                                  ": expected an overlap below the diameter (a "
+                                                  "stiffer material, or a lower impact speed)");
+    }
   }
 }
 
@@ -215,7 +222,7 @@ void check_steps_per_contact(const Table& root, Scene& s) {
   const Table t = section(root, "time", section_keys("time"));
   const MaterialTable materials(s);
   const ImpactEstimate v = impact_estimate(s);
-  check_contacts_resolvable(t, s, materials, v);
+  check_contacts_resolvable(root, t, s, materials, v);
   const std::vector<ShortContact> few = short_contacts(s, materials, v.speed);
   if (few.empty()) return;
   double t_min = few.front().t_c;

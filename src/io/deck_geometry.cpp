@@ -156,21 +156,27 @@ void check_no_overlap(const Table& t, const Scene& s, const ParticleSpec& p,
 
 // An explicit particle that starts inside a wall is shot out of it (a sphere half a diameter
 // into the floor left at 11 m/s), and one behind a wall face is outside the vessel.
+// allow_overlap accepts a start in contact, never one wholly behind a wall face.
 void check_clear_of_walls(const Table& t, const Scene& s, const ParticleSpec& p, double r) {
   for (const WallSpec& w : s.walls) {
     // As for an [init] state: a resting contact's overlap (well under 5 % of d) is accepted.
     const double depth = wall_penetration(w.shape, p.position, r);
-    if (depth > kInitWallTolerance * 2 * r)
-      t.fail_value("position", "the particle (radius " + approx(r) + " m) is " + approx(depth) +
-                                   " m into wall '" + w.name + "'" +
-                                   (depth <= 2 * r ? " (" + approx(100 * depth / (2 * r)) +
-                                                         " % of its diameter, more than " +
-                                                         approx(100 * kInitWallTolerance) + " %)"
-                                                   : std::string()) +
-                                   (depth > 2 * r ? ", behind its face (outside the vessel)" : "") +
-                                   ": expected explicit particles clear of the walls (set "
-                                   "allow_overlap = true in this [[particle]] to start in "
-                                   "contact)");
+    if (depth >= 2 * r)
+      t.fail_value("position", "the particle (radius " + approx(r) +
+                                   " m) is wholly behind the "
+                                   "face of wall '" +
+                                   w.name + "' (" + approx(depth) +
+                                   " m in): expected explicit particles inside the vessel "
+                                   "(allow_overlap = true accepts a start in contact, not "
+                                   "outside)");
+    if (!p.allow_overlap && depth > kInitWallTolerance * 2 * r)
+      t.fail_value("position",
+                   "the particle (radius " + approx(r) + " m) is " + approx(depth) +
+                       " m into wall '" + w.name + "'" + " (" + approx(100 * depth / (2 * r)) +
+                       " % of its diameter, more than " + approx(100 * kInitWallTolerance) + " %)" +
+                       ": expected explicit particles clear of the walls (set "
+                       "allow_overlap = true in this [[particle]] to start in "
+                       "contact)");
   }
 }
 
@@ -250,7 +256,7 @@ void read_particles(const Table& root, Scene& s) {
     check_box_in_domain(t, "position", "position", "the particle", p.position - reach,
                         p.position + reach, s, " (radius " + approx(r) + " m)");
     if (!p.allow_overlap) check_no_overlap(t, s, p, tables);
-    if (!p.allow_overlap) check_clear_of_walls(t, s, p, r);
+    check_clear_of_walls(t, s, p, r);
     check_clear_of_init(t, p, r, s);
     s.particles.push_back(p);
     tables.push_back(t);

@@ -383,7 +383,7 @@ std::vector<BadCase> bad_cases() {
             "expected at least 1 step per contact", "estimated impact speed 1e+05 m/s"}),
       sets("set_overlap_beyond_diameter", "hopper.toml",
            {"species[0].youngs_modulus=100", "species[1].youngs_modulus=100"},
-           {"peak overlap of", "times the smaller diameter",
+           {"species[0].youngs_modulus = 100", "peak overlap of", "times the smaller diameter",
             "expected an overlap below the diameter"}),
       sets("set_pack_beyond_its_box", "bed.toml", {"pack.count=1000000"},
            {"pack.count = 1000000", "of the pack box", "expected at most 0.64"}),
@@ -391,7 +391,8 @@ std::vector<BadCase> bad_cases() {
            {"particle[0].position = [-0.002,0.0,0.0016]", "m into wall 'tilted'",
             "expected explicit particles clear of the walls", "allow_overlap = true"}),
       sets("set_particle_outside_the_vessel", "bed.toml", {"particle[0].position=[0.045,0.0,0.2]"},
-           {"m into wall 'tube', behind its face (outside the vessel)"}),
+           {"is wholly behind the face of wall 'tube'",
+            "expected explicit particles inside the vessel"}),
       // contact.restitution instead of cn (issue 9, 12).
       sets("set_restitution_and_cn", "bed.toml", {"contact.restitution=0.5"},
            {"contact.restitution = 0.5", "expected cn or restitution, not both",

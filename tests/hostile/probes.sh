@@ -149,7 +149,7 @@ resume_unreadable_newest)
   newest=$(ls -t out/checkpoint_?.h5 | head -n1)
   head -c 3000 "$newest" >cut.h5 && mv cut.h5 "$newest"
   run log2 run "$deck" --resume out --set time.duration=0.004 --set checkpoint.interval=0.001
-  expect 0 log2 "^warning: skipped $newest: .* \(resumed from out/checkpoint_.\.h5 instead: the steps after it are run again\)"
+  expect 0 log2 "^warning: skipped $newest: .* \(resumed from out/checkpoint_.\.h5 instead: any steps the skipped file had beyond it are run again\)"
   ;;
 no_checkpoint_yet)
   # A run that ended before its first checkpoint left a folder that --resume refused and that
@@ -158,7 +158,7 @@ no_checkpoint_yet)
   run log run "$deck" --resume out
   expect 2 log "^error: --resume out: no valid checkpoint" "start the run again with --out out --overwrite"
   run log2 run "$deck" --out out
-  expect 2 log2 "^error: output directory 'out' already exists; choose another --out, \(it holds no checkpoint to continue from\) or pass --overwrite"
+  expect 2 log2 "^error: output directory 'out' already exists and holds no checkpoint to continue from; choose another --out or pass --overwrite"
   ;;
 cli_errors_prefixed)
   # Command-line errors had no "error:" prefix before (deck errors had it).

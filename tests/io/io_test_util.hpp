@@ -62,7 +62,7 @@ struct Synthetic {
 };
 
 // finite: no infinity or NaN among the special values (a merge refuses them: NaN means
-// "absent" in its output), the other special values kept.
+// "absent" in its output), the other special values kept, and positions inside the box.
 inline Synthetic synthetic(std::int64_t k, int frame = 0, bool finite = false) {
   const auto special = [finite](std::int64_t j) {
     const double x = test::special(j);
@@ -73,7 +73,8 @@ inline Synthetic synthetic(std::int64_t k, int frame = 0, bool finite = false) {
   s.species = std::int32_t(k % 3);
   s.radius = 1e-3 * (1 + double(k % 3));
   const double a = double(k) + 0.125 * frame;
-  s.x = Vec3(std::sin(a), std::cos(a) * 1e-3, a * 1e-7);
+  // finite data is also inside sample_meta's box, as a run's positions are (a merge checks).
+  s.x = Vec3(std::sin(a) * (finite ? 0.45 : 1.0), std::cos(a) * 1e-3, a * 1e-7);
   s.v = Vec3(special(k), -a, 1.0 / (a + 1.0));
   s.w = Vec3(a * a, special(k + 3), -std::sqrt(a + 0.5));
   s.f = Vec3(special(k + 5), a * 3.0, -a);

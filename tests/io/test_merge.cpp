@@ -172,6 +172,21 @@ TEST_F(Merge, NonFiniteValueIsNamed) {
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/run.h5"));
 }
 
+// A position outside the domain box is refused too: a run stops before it writes one.
+TEST_F(Merge, PositionOutsideTheBoxIsNamed) {
+  Particles p;
+  for (std::int64_t k : {0, 1, 2}) test::push(p, synthetic(k, 0, true));
+  p.n_owned = p.size();
+  p.x[2].z() = 5.0; // the sample box ends at z = 1.5
+  const std::string path = dir_ + "/" + snapshot_file_name(0);
+  write_snapshot(self_, path, p, test::sample_meta(5, 0.5), SnapshotOptions{true});
+  const std::string msg = error_of();
+  EXPECT_NE(msg.find("'" + path + "' /particles/all/position row 2 (id " +
+                     std::to_string(synthetic(2, 0, true).id) + "): z = 5"),
+            std::string::npos)
+      << msg;
+}
+
 TEST_F(Merge, ForeignDeckIsNamed) {
   growing();
   SnapshotMeta other = test::sample_meta(0, 0);

@@ -136,20 +136,32 @@ void write_row(const h5::Object& value, std::size_t t, std::size_t n_max, const 
 }
 
 // A NaN in the merged file means "absent", so a NaN (or an infinity) in a snapshot would be
-// merged into a lie: refuse it, naming the file, the dataset and the first bad row.
-void check_finite(const std::string& path, const SnapshotColumn& c, const std::vector<char>& column,
-                  const std::vector<std::int64_t>& ids) {
+// merged into a lie: refuse it, and a position outside the domain box, naming the file, the
+// dataset and the first bad row.
+void check_values(const std::string& path, const SnapshotColumn& c, const std::vector<char>& column,
+                  const std::vector<std::int64_t>& ids, const Vec3& lo, const Vec3& hi) {
   if (c.type != ElementType::Float64) return;
   const std::size_t width = std::size_t(c.components);
   for (std::size_t j = 0; j < ids.size(); ++j)
     for (std::size_t k = 0; k < width; ++k) {
       double x;
       std::memcpy(&x, &column[(j * width + k) * sizeof(double)], sizeof x);
+      // A position outside the domain box: the run stops before it writes one.
+      if (std::isfinite(x) && c.name == "position" &&
+          (x < lo[Eigen::Index(k)] || x > hi[Eigen::Index(k)]))
+        throw MergeError("'" + path + "' /particles/all/position row " + std::to_string(j) +
+                         " (id " + std::to_string(ids[j]) + "): " + "xyz"[k] + " = " +
+                         std::to_string(x) +
+                         " is outside the domain box: a snapshot segdem "
+                         "wrote holds none, so the file is damaged: remove or restore it and "
+                         "merge again");
       if (std::isfinite(x)) continue;
-      throw MergeError("'" + path + "' /particles/all/" + c.name + " row " + std::to_string(j) +
-                       " (id " + std::to_string(ids[j]) + "): not finite (" + std::to_string(x) +
-                       "): a snapshot segdem wrote holds finite values only, so the file is "
-                       "damaged: remove or restore it and merge again");
+      throw MergeError(
+          "'" + path + "' /particles/all/" + c.name + " row " + std::to_string(j) + " (id " +
+          std::to_string(ids[j]) + "): not finite (" + std::to_string(x) +
+          "): a snapshot segdem wrote holds finite values only, so the file is "
+          "damaged: remove or restore it and merge again (--skip-bad does not apply: values "
+          "are read while writing, after the scan it works on)");
     }
 }
 
@@ -175,7 +187,7 @@ void stream_frames(const RunIndex& index, std::map<std::string, h5::Object>& val
       slot[j] = std::size_t(std::lower_bound(index.ids.begin(), index.ids.end(), s.id[j]) -
                             index.ids.begin());
     for (std::size_t k = 0; k < series.size(); ++k) {
-      check_finite(e.path, series[k], columns[k], s.id);
+      check_values(e.path, series[k], columns[k], s.id, index.box_lo, index.box_hi);
       write_row(values[series[k].name], t, n_max, series[k], slot, columns[k], row);
     }
     for (std::size_t k = 0; k < index.observables.size(); ++k) {
