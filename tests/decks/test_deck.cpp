@@ -536,6 +536,68 @@ TEST(Overrides, AreRecordedInTheResolvedDeck) {
 // ------------------------------------------------------------------------------- warnings
 
 // (At these steps the contacts also get few steps: that is the second warning, tested below.)
+// A warning whose text holds every fragment, among the scene's warnings.
+bool warns(const Scene& s, const std::vector<std::string>& fragments) {
+  for (const std::string& w : s.warnings) {
+    bool all = true;
+    for (const std::string& f : fragments) all = all && w.find(f) != std::string::npos;
+    if (all) return true;
+  }
+  return false;
+}
+
+// What check accepts but says (issue 9, item 10): each is a warning, the run goes on.
+TEST(Warnings, QuestionableButRunnableScenesWarn) {
+  // Fewer than one step per contact (stiff spheres, a long step), opted in with allow_large_dt.
+  EXPECT_TRUE(warns(read_deck(good("hopper.toml"),
+                              {"species[0].youngs_modulus=1e10", "species[1].youngs_modulus=1e10",
+                               "time.dt=1e-5", "time.allow_large_dt=true"}),
+                    {"not even one step per contact", "time.allow_large_dt = true"}));
+  // A feed that starts after the end, with a bed to simulate.
+  EXPECT_TRUE(warns(read_deck(good("bed.toml"), {"feed.start_time=10"}),
+                    {"feed.start_time = 10", "the feed starts after the run ends"}));
+  // Many snapshots.
+  EXPECT_TRUE(warns(read_deck(good("hopper.toml"), {"output.snapshot_interval=1e-4"}),
+                    {"output.snapshot_interval = 1e-4", "1.2e+05 snapshots"}));
+  // A pack beyond what random placement reaches (but below random close packing).
+  EXPECT_TRUE(warns(read_deck(good("bed.toml"), {"pack.count=8000"}),
+                    {"pack.count = 8000", "the pack will likely place fewer"}));
+  EXPECT_FALSE(warns(read_deck(good("bed.toml")), {"pack.count"}));
+}
+
+// The impact speed of explicit particles is each one's own speed and fall height: the fastest
+// is what check sizes the contacts by, not the highest one's.
+TEST(Warnings, ExplicitParticlesImpactAtTheirOwnSpeed) {
+  const std::string deck = R"(
+[domain]
+lo = [-0.05, -0.05, 0.0]
+hi = [0.05, 0.05, 0.4]
+[[species]]
+name = "a"
+diameter = 0.003
+density = 2500.0
+youngs_modulus = 5e7
+poisson_ratio = 0.25
+feed_fraction = 1.0
+[[wall]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+[[particle]]
+species = "a"
+position = [0.0, 0.0, 0.2]
+[[particle]]
+species = "a"
+position = [0.01, 0.0, 0.05]
+velocity = [0.0, 0.0, -3.0]
+[time]
+duration = 0.1
+)";
+  const double g = 9.81;
+  const double v_low = std::sqrt(9.0 + 2 * g * 0.05), v_high = std::sqrt(2 * g * 0.2);
+  EXPECT_NEAR(expected_impact_speed(parse_deck(deck, "two.toml")), std::max(v_low, v_high), 1e-12);
+}
+
 TEST(Warnings, DtAboveAFifthOfTheRayleighTimeWarns) {
   const Scene s = read_deck(good("hopper.toml"), {"time.dt=1.5e-5"});
   ASSERT_EQ(s.warnings.size(), 2u);

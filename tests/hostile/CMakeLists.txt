@@ -13,6 +13,7 @@ set(SEGDEM_PROBES
     resume_unreadable_newest
     no_checkpoint_yet
     cli_errors_prefixed
+    check_and_run_report
     deck_change_merges
     merge_never_overwrites_input
     sigterm_during_feed)

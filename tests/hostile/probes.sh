@@ -171,6 +171,19 @@ cli_errors_prefixed)
   run log4 keys no_such_table
   expect 2 log4 "^error: unknown deck table 'no_such_table': expected one of run, domain"
   ;;
+check_and_run_report)
+  # check gave no cost in core-hours, a failed --write-resolved exited 1 (a write failure is 4
+  # everywhere now), and run printed the whole resolved deck instead of one line.
+  run log check "$deck"
+  # 2 particles x 400 steps x 110 ns = 2.444e-8 core-hours
+  expect 0 log "particle-steps +800 " "core-hours +2\.444e-08 +at 110 ns per particle-step"
+  run log2 check "$deck" --write-resolved no/such/dir/deck.toml
+  expect 4 log2 "^error: --write-resolved: cannot write 'no/such/dir/deck.toml'"
+  run log3 run "$deck" --out out --set time.duration=0.001
+  expect 0 log3 "^scene: two-spheres: 1 species \(small 2 mm\), 1 wall, 2 \[\[particle\]\], dt 1e-05 s, duration 0.001 s \(100 steps\); resolved deck in out/deck.resolved.toml"
+  ! grep -q "^\[contact\]" log3 || fail "the run printed the resolved deck"
+  grep -q "^\[contact\]" out/deck.resolved.toml || fail "no resolved deck file"
+  ;;
 deck_change_merges)
   # --allow-deck-change made a run segdem-merge refused; --skip-bad then dropped every later
   # snapshot. Now the change is recorded and merges, and is named in the merged file.

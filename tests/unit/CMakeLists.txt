@@ -2,6 +2,7 @@
 segdem_sim_test(test_smoke_impact test_smoke_impact.cpp)
 segdem_sim_test(test_impact test_impact.cpp)
 segdem_sim_test(test_restitution test_restitution.cpp)
+segdem_sim_test(test_feed test_feed.cpp)
 segdem_sim_test(test_rolling test_rolling.cpp)
 segdem_sim_test(test_sliding test_sliding.cpp)
 segdem_sim_test(test_cone_rest test_cone_rest.cpp)
