@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   segdem::keep_freed_memory(); // after MPI_Init, which may set the heap's thresholds itself
-  CLI::App app{"segdem: DEM of size segregation while filling a hopper"};
+  CLI::App app{"segdem: DEM of size segregation while filling a hopper", "segdem"};
   app.set_version_flag("--version",
                        std::string(segdem::kVersion) + " (git " + segdem::kGitSha + ")");
   app.require_subcommand(1);
@@ -59,6 +59,18 @@ int main(int argc, char** argv) {
 
   int code = 0;
   try {
+    // CLI11 says "A subcommand is required" for a mistyped one: name it and the known ones.
+    if (argc > 1 && argv[1][0] != '-') {
+      std::string known;
+      bool found = false;
+      for (const CLI::App* sub : app.get_subcommands({})) {
+        known += (known.empty() ? "" : ", ") + sub->get_name();
+        found = found || sub->get_name() == argv[1];
+      }
+      if (!found)
+        throw CLI::ValidationError("unknown command '" + std::string(argv[1]) +
+                                   "': expected one of " + known);
+    }
     app.parse(argc, argv);
     if (*check) code = segdem::check_command(check_deck, check_sets, check_write);
     if (*keys) code = segdem::keys_command(keys_table, keys_markdown, keys_list);

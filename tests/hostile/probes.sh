@@ -168,6 +168,8 @@ cli_errors_prefixed)
   expect 2 log2 "^error: The following argument was not expected: --no-such-flag"
   run log3 check
   expect 2 log3 "^error: deck is required"
+  run log5 nosuchcmd
+  expect 2 log5 "^error: unknown command 'nosuchcmd': expected one of check, keys, run"
   run log4 keys no_such_table
   expect 2 log4 "^error: unknown deck table 'no_such_table': expected one of run, domain"
   ;;
