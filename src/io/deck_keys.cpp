@@ -5,9 +5,10 @@
 // write_keys; `segdem keys` prints them.
 #include "deck_keys.hpp"
 
+#include "segdem/io/json.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace segdem::deck {
 
@@ -27,22 +28,9 @@ std::string toml_bool(bool b) {
   return b ? "true" : "false";
 }
 
+// TOML's basic-string escapes are JSON's (\", \\, \uXXXX): one escaper for both.
 std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+  return json_string(s);
 }
 
 std::string real_type(const Bounds& b, std::string_view name) {
