@@ -82,7 +82,7 @@ void check_cell_count(const Table& root, const Scene& s) {
   const Vec3 extent = s.domain_hi - s.domain_lo;
   double cells = 1;
   std::string dims;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3; ++i) { // CellGrid's rule, in double: its int dims would overflow
     const double along = std::max(1.0, std::floor(extent[i] / edge));
     cells *= along;
     dims += (i ? " x " : "") + approx(along);
