@@ -132,6 +132,11 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
 // visible here (beyond the ghost layer) is at least a cell edge away from n's cell and cannot
 // reach it within a_n + a_j either (AllowanceRule).
 void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
+  if (halo_.poisons_unlisted()) // (tests) the new particles are listed against every copy
+    for (std::size_t g = p_.n_owned; g < p_.size(); ++g)
+      if (!p_.x[g].allFinite())
+        throw std::logic_error("a feed event reads copy " + std::to_string(p_.id[g]) +
+                               ", which the last halo refresh did not ship");
   const CellGrid& grid = dec_.grid();
   const int me = comm_.rank();
   std::vector<const NewParticle*> owned, ghosts;
@@ -207,6 +212,7 @@ void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
   store_.grow(pairs_.size(), walls_.size());
   expected_ += static_cast<std::int64_t>(fresh.size());
   ++list_insertions_;
+  reselect_ghosts_ = true;
 }
 
 void Simulation::feed_event() {
@@ -356,6 +362,7 @@ void Simulation::rebuild() {
   store_.attach(p_, pairs_, gather_, walls_);
   ++rebuilds_;
   rebuild_pending_ = false;
+  reselect_ghosts_ = true;
 }
 
 // Whether two cells are the same or neighbours. A particle that crossed more than one cell since
@@ -456,6 +463,7 @@ void Simulation::relist_movers() {
   store_.end_relist(p_, pairs_, first_new, walls_, wall_old_of_new);
   halo_.check_plan(comm_, p_, check_copies_);
   ++relists_;
+  reselect_ghosts_ = true;
   if (check_copies_) check_copies();
 }
 
@@ -640,6 +648,35 @@ void Simulation::prime_forces() {
   }
 }
 
+// The ghosts' moving fields for this step. The force pass reads only the copies in a candidate
+// pair, so the refresh ships only those (Halo::select), except before what reads every copy: a
+// re-listing of the movers (the other ranks' movers take new reference positions and
+// allowances from their copies here) and the next step's feed event (its particles are listed
+// against every copy's position). The decision is the same on every rank: the list update is
+// global, the feed schedule and the lists' changes are the same everywhere.
+void Simulation::refresh_ghosts(ListUpdate update) {
+  if (halo_.neighbor_ranks().empty()) return; // one rank, or no neighbour: no copies
+  if (!listed_refresh_ || update == ListUpdate::Movers || feed_.event_due(step_ + 1)) {
+    halo_.refresh(comm_, p_);
+    return;
+  }
+  if (reselect_ghosts_) {
+    halo_.select(comm_, p_, listed_ghosts());
+    reselect_ghosts_ = false;
+  }
+  halo_.refresh_listed(comm_, p_);
+}
+
+// Which slots a candidate pair reads (owned ones too; the halo looks at the ghosts only).
+std::vector<std::uint8_t> Simulation::listed_ghosts() const {
+  std::vector<std::uint8_t> listed(p_.size(), 0);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    listed[static_cast<std::size_t>(pairs_.a[k])] = 1;
+    listed[static_cast<std::size_t>(pairs_.b[k])] = 1;
+  }
+  return listed;
+}
+
 // One velocity-Verlet step. Forces are evaluated at the new positions with the half-step
 // velocities (ARCHITECTURE.md explains why).
 void Simulation::step() {
@@ -663,7 +700,7 @@ void Simulation::step() {
   } else {
     {
       ScopedPhase t(timers_, Phase::Halo);
-      halo_.refresh(comm_, p_);
+      refresh_ghosts(update);
     }
     if (update == ListUpdate::Movers) relist_movers(); // needs the ghosts' new positions
   }

@@ -94,10 +94,19 @@ public:
   // Copies here whose particle was handed from one other rank to another.
   std::int64_t new_owners_learned() const { return owners_learned_; }
   void set_relisting(bool on) { relisting_ = on; }
+  // Whether the per-step halo refresh ships only the copies the lists read (Halo::select;
+  // the default) or every copy (bitwise the same results; for comparing the cost), and, for
+  // tests, whether the unlisted copies' fields are set to NaN until the next full refresh.
+  void set_listed_refresh(bool on) { listed_refresh_ = on; }
+  void set_poison_unlisted_ghosts(bool on) { halo_.set_poison_unlisted(on); }
   // After every re-listing, checks from scratch that each particle's copies are where a full
   // rebuild would put them, with the owner's reference (tests; collective; std::logic_error).
   void set_check_copies(bool on) { check_copies_ = on; }
   std::int64_t list_insertions() const { return list_insertions_; }
+  // The touching pairs this rank evaluated at the last force pass (a pair with a ghost is
+  // evaluated on both ranks) and the candidate pairs of its list.
+  std::size_t touching_pairs_here() const { return touch_.pair.size(); }
+  std::size_t candidate_pairs_here() const { return pairs_.size(); }
   // The pair pass in use (SIMD where the CPU allows it; both give bitwise the same results).
   PairKernel pair_kernel() const { return kernel_; }
   const std::string& pair_kernel_note() const { return kernel_note_; }
@@ -128,6 +137,8 @@ private:
   void rebuild();
   void relist_movers();
   void check_copies() const;
+  void refresh_ghosts(ListUpdate update);
+  std::vector<std::uint8_t> listed_ghosts() const;
   std::vector<int> ranks_around(const std::array<int, 3>& cell) const;
   std::vector<int> holders(const std::array<int, 3>& cell) const;
   std::optional<std::vector<std::int32_t>> hand_over(const std::vector<std::int32_t>& leaving,
@@ -173,6 +184,8 @@ private:
   std::int64_t handed_pair_ = 0, handed_wall_ = 0; // and their history records
   std::int64_t owners_learned_ = 0;
   bool relisting_ = true;
+  bool listed_refresh_ = true;
+  bool reselect_ghosts_ = true; // the lists changed since the halo's selection (on every rank)
   bool check_copies_ = false;
   // How far each particle here (owned and ghosts) may move from x_rebuild before its
   // candidates expire.

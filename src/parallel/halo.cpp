@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -16,7 +17,7 @@ constexpr std::size_t kGhostBytes = packed_bytes(kGhosted);
 // A migration record: the fields that travel when a particle changes owner.
 constexpr std::size_t kFullBytes = packed_bytes(kMigrated);
 
-constexpr int kTagCount = 101, kTagGhost = 102, kTagRefresh = 103;
+constexpr int kTagCount = 101, kTagGhost = 102, kTagRefresh = 103, kTagSelect = 104;
 
 // What becomes of a copy at a re-listing, besides a new owner's rank.
 constexpr std::int32_t kRelisted = -1, kDropped = -2;
@@ -58,6 +59,7 @@ Halo::Halo(const Decomposition& decomposition, int rank, GhostFields fields)
       ranks_(decomposition.neighbor_ranks(rank)), fields_(fields) {}
 
 void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
+  selected_ = false;
   p.drop_ghosts();
   if (dec.version() != map_version_) {
     ranks_ = dec.neighbor_ranks(rank_);
@@ -110,6 +112,44 @@ void Halo::rebuild(const Comm& comm, const Decomposition& dec, Particles& p) {
 }
 
 void Halo::refresh(const Comm& comm, Particles& p) {
+  refresh_through(comm, p, send_, recv_slots_);
+}
+
+void Halo::refresh_listed(const Comm& comm, Particles& p) {
+  if (!selected_)
+    throw std::logic_error("Halo::refresh_listed: no selection since the plan changed");
+  refresh_through(comm, p, send_listed_, recv_listed_);
+}
+
+void Halo::select(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& listed) {
+  const std::size_t nr = ranks_.size();
+  send_listed_.assign(nr, {});
+  recv_listed_.assign(nr, {});
+  // One byte per copy each way: both ends know the link's length, so one exchange does.
+  std::vector<std::vector<std::uint8_t>> out(nr), in(nr);
+  for (std::size_t r = 0; r < nr; ++r) {
+    out[r].resize(recv_slots_[r].size());
+    for (std::size_t m = 0; m < recv_slots_[r].size(); ++m) {
+      const std::int32_t g = recv_slots_[r][m];
+      out[r][m] = listed[static_cast<std::size_t>(g)];
+      if (out[r][m]) recv_listed_[r].push_back(g);
+    }
+    in[r].resize(send_[r].size());
+  }
+  if (nr > 0) exchange(comm, ranks_, out, in, kTagSelect);
+  for (std::size_t r = 0; r < nr; ++r)
+    for (std::size_t m = 0; m < send_[r].size(); ++m)
+      if (in[r][m]) send_listed_[r].push_back(send_[r][m]);
+  selected_ = true;
+  if (!poison_unlisted_) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t g = p.n_owned; g < p.size(); ++g)
+    if (!listed[g]) p.x[g] = p.v[g] = p.omega[g] = Vec3::Constant(nan);
+}
+
+void Halo::refresh_through(const Comm& comm, Particles& p,
+                           const std::vector<std::vector<std::int32_t>>& send,
+                           const std::vector<std::vector<std::int32_t>>& recv) {
   if (ranks_.empty()) return;
   const int w = refresh_width(fields_);
   out_.resize(ranks_.size());
@@ -119,22 +159,22 @@ void Halo::refresh(const Comm& comm, Particles& p) {
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
     // Sized once and written through a pointer: push_back's capacity checks made packing
     // cost twice the message time.
-    out[r].resize(send_[r].size() * static_cast<std::size_t>(w));
+    out[r].resize(send[r].size() * static_cast<std::size_t>(w));
     double* o = out[r].data();
-    for (std::int32_t i : send_[r]) {
+    for (std::int32_t i : send[r]) {
       const auto k = static_cast<std::size_t>(i);
       o = put3(o, p.x[k]);
       if (fields_.velocity) o = put3(o, p.v[k]);
       if (fields_.omega) o = put3(o, p.omega[k]);
       if (fields_.contacts) *o++ = static_cast<double>(p.contacts[k]);
     }
-    in[r].resize(recv_slots_[r].size() * static_cast<std::size_t>(w));
+    in[r].resize(recv[r].size() * static_cast<std::size_t>(w));
   }
   exchange(comm, ranks_, out, in, kTagRefresh);
   for (std::size_t r = 0; r < ranks_.size(); ++r) {
     const std::vector<double>& buf = in[r];
     for (std::size_t q = 0, m = 0; q < buf.size(); q += w, ++m) {
-      const auto g = static_cast<std::size_t>(recv_slots_[r][m]);
+      const auto g = static_cast<std::size_t>(recv[r][m]);
       const double* s = &buf[q];
       p.x[g] = Vec3(s[0], s[1], s[2]);
       s += 3;
@@ -157,6 +197,7 @@ Halo::RelistIn Halo::relist_exchange(const Comm& comm, Particles& p,
                                      const std::vector<std::pair<int, std::int32_t>>& drops,
                                      const std::vector<Handover>& handovers,
                                      const ParticleRecords& handover_records) {
+  selected_ = false;
   RelistIn got;
   if (ranks_.empty()) return got;
   const std::size_t nr = ranks_.size();
@@ -288,6 +329,7 @@ Halo::RelistIn Halo::relist_exchange(const Comm& comm, Particles& p,
 void Halo::reassign(const SlotOrder& order, const Particles& p,
                     const std::vector<std::pair<std::int32_t, int>>& now_ghost,
                     const std::vector<std::pair<std::int32_t, std::vector<int>>>& now_owned) {
+  selected_ = false;
   if (ranks_.empty()) return;
   std::vector<std::uint8_t> reowned(p.size(), 0);
   for (const auto& [slot, owner] : now_ghost) reowned[static_cast<std::size_t>(slot)] = 1;
@@ -363,6 +405,7 @@ void Halo::check_plan(const Comm& comm, const Particles& p, bool ids) const {
 }
 
 void Halo::shift_ghosts(std::int32_t k) {
+  selected_ = false;
   for (auto& slots : recv_slots_)
     for (std::int32_t& g : slots) g += k;
 }
@@ -376,10 +419,12 @@ std::size_t Halo::neighbor_index(int rank) const {
 }
 
 void Halo::add_send(int rank, std::int32_t slot) {
+  selected_ = false;
   send_[neighbor_index(rank)].push_back(slot);
 }
 
 void Halo::add_recv(int rank, std::int32_t slot) {
+  selected_ = false;
   recv_slots_[neighbor_index(rank)].push_back(slot);
 }
 

@@ -121,6 +121,9 @@ LockstepResult run_lockstep(const Scene& scene, std::int64_t steps, std::int64_t
   double t_par = 0, t_ref = 0;
   std::optional<Simulation> ref;
   Simulation par(scene, world);
+  // A copy the lists do not read is NaN between full refreshes: a step that read one anyway
+  // (the refresh ships only the listed copies) would show in the bits.
+  par.set_poison_unlisted_ghosts(true);
   if (solo.here()) ref.emplace(scene, Comm(solo.get()));
   std::map<std::int64_t, std::int64_t> last_rank;
 

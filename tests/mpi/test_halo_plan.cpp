@@ -3,7 +3,8 @@
 // and runs Halo::rebuild. The ghosts a rank receives must be exactly the particles lying in
 // cells owned by another rank that touch (share a face, edge or corner with) one of its own
 // cells: each once, with the owner's bits. A following Halo::refresh must then deliver the
-// owners' new positions, velocities, spins and contact counts to exactly those ghosts.
+// owners' new positions, velocities, spins and contact counts to exactly those ghosts, and a
+// listed refresh after Halo::select to exactly the selected ones.
 //
 // Can fail by a ghost missing (a cross-rank contact would be computed on one side only), an
 // extra or duplicated ghost (a pair counted twice, wrong neighbour list), ghost data differing
@@ -16,6 +17,7 @@
 #include "segdem/particles.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <gtest/gtest.h>
 #include <mpi.h>
@@ -234,6 +236,59 @@ std::string check_trial(const Comm& comm, const CellGrid& g, const Cloud& cloud,
       ++refresh_bad;
   }
   if (refresh_bad > 0) bad << refresh_bad << " ghosts hold wrong values after refresh\n";
+
+  // A selection: each rank lists a different subset of its ghosts (by id and rank); a listed
+  // refresh must bring the owners' newest values to exactly those and leave the others as the
+  // full refresh left them, bit for bit.
+  const auto is_listed = [&](ParticleId id) { return (id + static_cast<ParticleId>(me)) % 3 == 0; };
+  std::vector<std::uint8_t> listed(p.size(), 0);
+  for (std::size_t g_slot = p.n_owned; g_slot < p.size(); ++g_slot)
+    listed[g_slot] = is_listed(p.id[g_slot]) ? 1 : 0;
+  halo.select(comm, p, listed);
+  if (!halo.selected()) bad << "select() left no selection\n";
+  const auto twice_x = [&](std::size_t k) -> Vec3 { return moved_x(cloud, k) * 3.0; };
+  const auto twice_v = [&](std::size_t k) -> Vec3 { return moved_v(cloud, k) - Vec3(1, 2, 3); };
+  for (std::size_t i = 0; i < p.n_owned; ++i) {
+    const auto k = static_cast<std::size_t>(p.id[i]);
+    p.x[i] = twice_x(k);
+    p.v[i] = twice_v(k);
+    p.omega[i] = cloud.w[k];
+    p.contacts[i] = moved_contacts(k) + 1;
+  }
+  halo.refresh_listed(comm, p);
+  int listed_bad = 0, unlisted_bad = 0;
+  for (std::size_t g_slot = p.n_owned; g_slot < p.size(); ++g_slot) {
+    const auto k = static_cast<std::size_t>(p.id[g_slot]);
+    if (k >= cloud.size()) continue;
+    if (is_listed(p.id[g_slot])) {
+      listed_bad += !same_bits(p.x[g_slot], twice_x(k)) || !same_bits(p.v[g_slot], twice_v(k)) ||
+                    !same_bits(p.omega[g_slot], cloud.w[k]) ||
+                    p.contacts[g_slot] != moved_contacts(k) + 1;
+    } else {
+      unlisted_bad += !same_bits(p.x[g_slot], moved_x(cloud, k)) ||
+                      !same_bits(p.v[g_slot], moved_v(cloud, k)) ||
+                      !same_bits(p.omega[g_slot], moved_w(cloud, k)) ||
+                      p.contacts[g_slot] != moved_contacts(k);
+    }
+  }
+  if (listed_bad > 0)
+    bad << listed_bad << " listed ghosts hold wrong values after refresh_listed\n";
+  if (unlisted_bad > 0) bad << unlisted_bad << " unlisted ghosts changed at refresh_listed\n";
+  // Poisoned (tests of the engine): the unlisted copies' moving fields are NaN, the listed kept.
+  halo.set_poison_unlisted(true);
+  halo.select(comm, p, listed);
+  int poison_bad = 0;
+  for (std::size_t g_slot = p.n_owned; g_slot < p.size(); ++g_slot) {
+    const auto k = static_cast<std::size_t>(p.id[g_slot]);
+    if (k >= cloud.size()) continue;
+    const bool nan =
+        std::isnan(p.x[g_slot][0]) && std::isnan(p.v[g_slot][2]) && std::isnan(p.omega[g_slot][1]);
+    poison_bad += is_listed(p.id[g_slot]) ? !same_bits(p.x[g_slot], twice_x(k)) : !nan;
+  }
+  if (poison_bad > 0) bad << poison_bad << " ghosts wrongly poisoned or not\n";
+  // Any change to the plan ends the selection.
+  halo.shift_ghosts(0);
+  if (halo.selected()) bad << "a plan change left the selection in place\n";
   return bad.str();
 }
 

@@ -90,7 +90,8 @@ Outcome run(double skin, const char* kernel, std::int64_t steps, bool relisting 
   Simulation sim(pour_scene(skin), world);
   select_pair_kernel(sim, kernel, false);
   sim.set_relisting(relisting);
-  sim.set_check_copies(true); // after every re-listing
+  sim.set_check_copies(true);           // after every re-listing
+  sim.set_poison_unlisted_ghosts(true); // unlisted copies are NaN until a full refresh
   sim.run_steps(steps);
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
@@ -194,8 +195,9 @@ Outcome shoot_across(const Comm& world, bool relisting) {
   sim.set_cell_owners(owner);
   select_pair_kernel(sim, "scalar", false);
   sim.set_relisting(relisting);
-  sim.set_check_copies(true); // after every re-listing
-  sim.run_steps(1500);        // the shots reach the lattice after about 800 steps
+  sim.set_check_copies(true);           // after every re-listing
+  sim.set_poison_unlisted_ghosts(true); // unlisted copies are NaN until a full refresh
+  sim.run_steps(1500);                  // the shots reach the lattice after about 800 steps
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
   o.rebuilds = sim.rebuilds();
@@ -286,8 +288,9 @@ Outcome slide_across(const Comm& world, bool relisting) {
   sim.set_cell_owners(owner);
   select_pair_kernel(sim, "scalar", false);
   sim.set_relisting(relisting);
-  sim.set_check_copies(true); // after every re-listing
-  sim.run_steps(1500);        // they cross x = 0.05 after about 400 steps
+  sim.set_check_copies(true);           // after every re-listing
+  sim.set_poison_unlisted_ghosts(true); // unlisted copies are NaN until a full refresh
+  sim.run_steps(1500);                  // they cross x = 0.05 after about 400 steps
   Outcome o;
   o.state = segdem::test::gather_sorted(world, sim.particles());
   o.rebuilds = sim.rebuilds();

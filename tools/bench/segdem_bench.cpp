@@ -42,6 +42,12 @@ struct Figures {
   std::int64_t owned_max = 0, owned_min = 0, ghosts_max = 0;
   double ghosts_mean = 0;
   double phase_ns[static_cast<int>(Phase::Count)] = {};
+  // Each rank's own profile and counts (--per-rank): where a 2-rank run waits for the other.
+  struct RankFigures {
+    double phase_ns[static_cast<int>(Phase::Count)] = {};
+    std::int64_t owned = 0, ghosts = 0, touching_pairs = 0, candidate_pairs = 0;
+  };
+  std::vector<RankFigures> per_rank;
   // The balancer's work model fitted to this profile (balancer.hpp): ns per particle-step of
   // the per-particle phases, ns per contact end of the contact phases.
   double model_particle_ns = 0, model_contact_ns = 0;
@@ -80,11 +86,19 @@ Figures measure(const Simulation& sim, const Comm& comm, const PhaseTimers& befo
   f.owned_max = g.local_max;
   f.owned_min = g.local_min;
   double phase[static_cast<int>(Phase::Count)];
+  Figures::RankFigures mine;
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k) {
     const Phase p = static_cast<Phase>(k);
-    phase[k] = comm.max(sim.timers().seconds(p) - before.seconds(p));
+    const double s = sim.timers().seconds(p) - before.seconds(p);
+    mine.phase_ns[k] = s * 1e9 / ps;
+    phase[k] = comm.max(s);
     f.phase_ns[k] = phase[k] * 1e9 / ps;
   }
+  mine.owned = static_cast<std::int64_t>(sim.particles().n_owned);
+  mine.ghosts = ghosts;
+  mine.touching_pairs = static_cast<std::int64_t>(sim.touching_pairs_here());
+  mine.candidate_pairs = static_cast<std::int64_t>(sim.candidate_pairs_here());
+  f.per_rank = comm.all_gather(mine);
   f.rebuilds = sim.rebuilds() - rebuilds_before;
   f.relists = sim.relists() - relists_before;
   f.handovers = comm.sum(sim.handovers_at_relists()) - handovers_before;
@@ -136,6 +150,28 @@ void print(const Figures& f) {
   std::printf("phase profile (max over ranks, ns per particle-step):\n");
   for (int k = 0; k < static_cast<int>(Phase::Count); ++k)
     std::printf("  %-14s %10.1f\n", phase_name(static_cast<Phase>(k)), f.phase_ns[k]);
+}
+
+// Each rank's profile side by side (ns per particle-step of the whole run, so the columns of a
+// balanced run are equal and each is about 1/N of the 1-rank figure).
+void print_per_rank(const Figures& f) {
+  std::printf("per rank (ns per particle-step of the whole run):\n  %-14s", "rank");
+  for (std::size_t r = 0; r < f.per_rank.size(); ++r) std::printf(" %8zu", r);
+  std::printf("\n");
+  for (int k = 0; k < static_cast<int>(Phase::Count); ++k) {
+    std::printf("  %-14s", phase_name(static_cast<Phase>(k)));
+    for (const auto& r : f.per_rank) std::printf(" %8.2f", r.phase_ns[k]);
+    std::printf("\n");
+  }
+  const auto row = [&](const char* name, auto get) {
+    std::printf("  %-14s", name);
+    for (const auto& r : f.per_rank) std::printf(" %8lld", static_cast<long long>(get(r)));
+    std::printf("\n");
+  };
+  row("owned", [](const Figures::RankFigures& r) { return r.owned; });
+  row("ghosts", [](const Figures::RankFigures& r) { return r.ghosts; });
+  row("touching pairs", [](const Figures::RankFigures& r) { return r.touching_pairs; });
+  row("candidates", [](const Figures::RankFigures& r) { return r.candidate_pairs; });
 }
 
 std::string json(const Figures& f) {
@@ -190,11 +226,19 @@ int main(int argc, char** argv) {
   app.add_flag("--full-rebuilds", full_rebuilds,
                "never re-list only the movers: every list update is a full rebuild (bitwise the "
                "same results; for comparing the cost)");
+  bool refresh_all = false;
+  app.add_flag("--refresh-all", refresh_all,
+               "refresh every ghost every step, not only those a candidate pair reads (bitwise "
+               "the same results; for comparing the cost)");
   std::string kernel = "auto";
   app.add_option("--pair-kernel", kernel,
                  "pair pass: auto (SIMD where the CPU allows), simd or scalar; all give bitwise "
                  "the same results")
       ->check(CLI::IsMember({"auto", "simd", "scalar"}));
+  bool per_rank = false;
+  app.add_flag("--per-rank", per_rank,
+               "also print each rank's phase profile, owned particles, ghosts and touching pairs "
+               "(pairs with a ghost counted on both ranks)");
   int code = 0;
   {
     const Comm comm;
@@ -204,6 +248,7 @@ int main(int argc, char** argv) {
       Simulation sim(scene, comm);
       select_pair_kernel(sim, kernel, comm.is_root());
       sim.set_relisting(!full_rebuilds);
+      sim.set_listed_refresh(!refresh_all);
       if (sim.pack_shortfall() > 0 && comm.is_root())
         std::fprintf(stderr, "warning: the pack placed only %lld of %lld particles\n",
                      static_cast<long long>(scene.pack.count - sim.pack_shortfall()),
@@ -228,7 +273,10 @@ int main(int argc, char** argv) {
       windows.push_back(measure(sim, comm, before, rebuilds_before, relists_before,
                                 handovers_before, wall, steps, "timed phase"));
       if (comm.is_root()) {
-        for (const Figures& f : windows) print(f);
+        for (const Figures& f : windows) {
+          print(f);
+          if (per_rank) print_per_rank(f);
+        }
         if (!json_path.empty()) {
           std::ofstream out(json_path);
           out << "{\"deck\": " << json_string(deck) << ", \"scene\": " << json_string(scene.name)

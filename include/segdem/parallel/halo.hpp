@@ -25,8 +25,21 @@ public:
   // A new cell -> rank map (another version) recomputes the neighbour ranks first: a rank
   // that was not a neighbour before may be one now, and the buffers are indexed by that list.
   void rebuild(const Comm& comm, const Decomposition& decomposition, Particles& p);
-  // Refreshes the ghosts' moving fields through the current plan.
+  // Refreshes the ghosts' moving fields through the current plan: every copy.
   void refresh(const Comm& comm, Particles& p);
+  // Most copies are in no candidate pair: they sit in a whole cell layer around this rank's
+  // cells, while a pair reaches only r_a + r_b + allowances into it (a third of the bench
+  // stream's copies are listed). After a list update the receivers tell the owners which copies
+  // their lists read (`listed`, by slot here, ghosts only looked at); refresh_listed() then ships
+  // only those. Any change to the plan ends the selection (selected() is false until the next
+  // select). Collective over the neighbouring ranks, like the refresh.
+  void select(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& listed);
+  void refresh_listed(const Comm& comm, Particles& p);
+  bool selected() const { return selected_; }
+  // Tests: select() sets the unlisted copies' moving fields to NaN, so that a step that reads
+  // one without a full refresh first shows in its results.
+  void set_poison_unlisted(bool on) { poison_unlisted_ = on; }
+  bool poisons_unlisted() const { return poison_unlisted_; }
 
   // Incremental insertion (every rank inserts the same new particles): the ghost slots move
   // up by k when k owned particles are put before them; a new owned particle is sent to
@@ -84,11 +97,19 @@ public:
 
 private:
   std::size_t neighbor_index(int rank) const; // into ranks_; throws for a rank not in it
+  void refresh_through(const Comm& comm, Particles& p,
+                       const std::vector<std::vector<std::int32_t>>& send,
+                       const std::vector<std::vector<std::int32_t>>& recv);
   int rank_ = 0;
   std::int64_t map_version_ = 0;                      // of the map ranks_ was derived from
   std::vector<int> ranks_;                            // neighbouring ranks, ascending
   std::vector<std::vector<std::int32_t>> send_;       // per neighbour: owned slots to copy
   std::vector<std::vector<std::int32_t>> recv_slots_; // per neighbour: where its ghosts sit
+  // The selection: per neighbour, the owned slots whose copies there are listed, and the
+  // ghost slots here that are (subsets of send_ and recv_slots_, in their order).
+  std::vector<std::vector<std::int32_t>> send_listed_, recv_listed_;
+  bool selected_ = false;
+  bool poison_unlisted_ = false;
   GhostFields fields_;
   std::vector<std::vector<double>> out_, in_; // refresh buffers, kept to avoid per-step allocation
 };
