@@ -132,11 +132,16 @@ void Simulation::insert(const std::vector<NewParticle>& fresh) {
 // visible here (beyond the ghost layer) is at least a cell edge away from n's cell and cannot
 // reach it within a_n + a_j either (AllowanceRule).
 void Simulation::insert_into_lists(const std::vector<NewParticle>& fresh) {
-  if (halo_.poisons_unlisted()) // (tests) the new particles are listed against every copy
-    for (std::size_t g = p_.n_owned; g < p_.size(); ++g)
+  if (halo_.poisons_unlisted()) { // (tests) the new particles are listed against every copy
+    std::string stale;
+    for (std::size_t g = p_.n_owned; g < p_.size() && stale.empty(); ++g)
       if (!p_.x[g].allFinite())
-        throw std::logic_error("a feed event reads copy " + std::to_string(p_.id[g]) +
-                               ", which the last halo refresh did not ship");
+        stale = "a feed event reads copy " + std::to_string(p_.id[g]) + " on rank " +
+                std::to_string(comm_.rank()) + ", which the last halo refresh did not ship";
+    // Every rank inserts here: all stop together, not only the one that saw it.
+    const Comm::Failure f = comm_.first_failure(stale.empty() ? 0 : 1, stale);
+    if (f.code != 0) throw std::logic_error(f.message);
+  }
   const CellGrid& grid = dec_.grid();
   const int me = comm_.rank();
   std::vector<const NewParticle*> owned, ghosts;

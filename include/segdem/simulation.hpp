@@ -96,7 +96,8 @@ public:
   void set_relisting(bool on) { relisting_ = on; }
   // Whether the per-step halo refresh ships only the copies the lists read (Halo::select;
   // the default) or every copy (bitwise the same results; for comparing the cost), and, for
-  // tests, whether the unlisted copies' fields are set to NaN until the next full refresh.
+  // tests, whether the unlisted copies' refreshed fields are set to NaN (a count to -1) until
+  // the next full refresh. Both must be set alike on every rank.
   void set_listed_refresh(bool on) { listed_refresh_ = on; }
   void set_poison_unlisted_ghosts(bool on) { halo_.set_poison_unlisted(on); }
   // After every re-listing, checks from scratch that each particle's copies are where a full

@@ -142,9 +142,15 @@ void Halo::select(const Comm& comm, Particles& p, const std::vector<std::uint8_t
       if (in[r][m]) send_listed_[r].push_back(send_[r][m]);
   selected_ = true;
   if (!poison_unlisted_) return;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t g = p.n_owned; g < p.size(); ++g)
-    if (!listed[g]) p.x[g] = p.v[g] = p.omega[g] = Vec3::Constant(nan);
+  // Only the fields a refresh ships: a full refresh must bring every copy back.
+  const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t g = p.n_owned; g < p.size(); ++g) {
+    if (listed[g]) continue;
+    p.x[g] = nan;
+    if (fields_.velocity) p.v[g] = nan;
+    if (fields_.omega) p.omega[g] = nan;
+    if (fields_.contacts) p.contacts[g] = -1; // no count a pass could mistake for one
+  }
 }
 
 void Halo::refresh_through(const Comm& comm, Particles& p,

@@ -24,6 +24,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -246,12 +247,12 @@ std::string check_trial(const Comm& comm, const CellGrid& g, const Cloud& cloud,
     listed[g_slot] = is_listed(p.id[g_slot]) ? 1 : 0;
   halo.select(comm, p, listed);
   if (!halo.selected()) bad << "select() left no selection\n";
-  const auto twice_x = [&](std::size_t k) -> Vec3 { return moved_x(cloud, k) * 3.0; };
-  const auto twice_v = [&](std::size_t k) -> Vec3 { return moved_v(cloud, k) - Vec3(1, 2, 3); };
+  const auto later_x = [&](std::size_t k) -> Vec3 { return moved_x(cloud, k) * 3.0; };
+  const auto later_v = [&](std::size_t k) -> Vec3 { return moved_v(cloud, k) - Vec3(1, 2, 3); };
   for (std::size_t i = 0; i < p.n_owned; ++i) {
     const auto k = static_cast<std::size_t>(p.id[i]);
-    p.x[i] = twice_x(k);
-    p.v[i] = twice_v(k);
+    p.x[i] = later_x(k);
+    p.v[i] = later_v(k);
     p.omega[i] = cloud.w[k];
     p.contacts[i] = moved_contacts(k) + 1;
   }
@@ -261,7 +262,7 @@ std::string check_trial(const Comm& comm, const CellGrid& g, const Cloud& cloud,
     const auto k = static_cast<std::size_t>(p.id[g_slot]);
     if (k >= cloud.size()) continue;
     if (is_listed(p.id[g_slot])) {
-      listed_bad += !same_bits(p.x[g_slot], twice_x(k)) || !same_bits(p.v[g_slot], twice_v(k)) ||
+      listed_bad += !same_bits(p.x[g_slot], later_x(k)) || !same_bits(p.v[g_slot], later_v(k)) ||
                     !same_bits(p.omega[g_slot], cloud.w[k]) ||
                     p.contacts[g_slot] != moved_contacts(k) + 1;
     } else {
@@ -281,14 +282,46 @@ std::string check_trial(const Comm& comm, const CellGrid& g, const Cloud& cloud,
   for (std::size_t g_slot = p.n_owned; g_slot < p.size(); ++g_slot) {
     const auto k = static_cast<std::size_t>(p.id[g_slot]);
     if (k >= cloud.size()) continue;
-    const bool nan =
-        std::isnan(p.x[g_slot][0]) && std::isnan(p.v[g_slot][2]) && std::isnan(p.omega[g_slot][1]);
-    poison_bad += is_listed(p.id[g_slot]) ? !same_bits(p.x[g_slot], twice_x(k)) : !nan;
+    const bool nan = p.x[g_slot].array().isNaN().all() && p.v[g_slot].array().isNaN().all() &&
+                     p.omega[g_slot].array().isNaN().all() && p.contacts[g_slot] == -1;
+    const bool kept = same_bits(p.x[g_slot], later_x(k)) && same_bits(p.v[g_slot], later_v(k)) &&
+                      same_bits(p.omega[g_slot], cloud.w[k]) &&
+                      p.contacts[g_slot] == moved_contacts(k) + 1;
+    poison_bad += is_listed(p.id[g_slot]) ? !kept : !nan;
   }
   if (poison_bad > 0) bad << poison_bad << " ghosts wrongly poisoned or not\n";
-  // Any change to the plan ends the selection.
+  // A full refresh brings every copy back.
+  halo.refresh(comm, p);
+  int unpoisoned_bad = 0;
+  for (std::size_t g_slot = p.n_owned; g_slot < p.size(); ++g_slot) {
+    const auto k = static_cast<std::size_t>(p.id[g_slot]);
+    if (k >= cloud.size()) continue;
+    unpoisoned_bad += !same_bits(p.x[g_slot], later_x(k)) || !same_bits(p.v[g_slot], later_v(k)) ||
+                      !same_bits(p.omega[g_slot], cloud.w[k]) ||
+                      p.contacts[g_slot] != moved_contacts(k) + 1;
+  }
+  if (unpoisoned_bad > 0) bad << unpoisoned_bad << " ghosts still poisoned after a full refresh\n";
+  // Any change to the plan ends the selection, and a listed refresh without one is refused
+  // (on every rank alike, so no exchange is left half done).
   halo.shift_ghosts(0);
-  if (halo.selected()) bad << "a plan change left the selection in place\n";
+  if (halo.selected()) bad << "shift_ghosts left the selection in place\n";
+  bool refused = false;
+  try {
+    halo.refresh_listed(comm, p);
+  } catch (const std::logic_error&) {
+    refused = true;
+  }
+  if (!refused) bad << "refresh_listed ran without a selection\n";
+  halo.select(comm, p, listed);
+  for (std::size_t i = 0; i < p.n_owned; ++i) // back inside the grid for the rebuild
+    p.x[i] = cloud.x[static_cast<std::size_t>(p.id[i])];
+  halo.rebuild(comm, dec, p);
+  if (halo.selected()) bad << "rebuild left the selection in place\n";
+  halo.select(comm, p, std::vector<std::uint8_t>(p.size(), 0));
+  if (!halo.neighbor_ranks().empty()) { // (the plan is not used after this)
+    halo.add_recv(halo.neighbor_ranks()[0], static_cast<std::int32_t>(p.size()));
+    if (halo.selected()) bad << "add_recv left the selection in place\n";
+  }
   return bad.str();
 }
 

@@ -36,8 +36,8 @@ public:
   void select(const Comm& comm, Particles& p, const std::vector<std::uint8_t>& listed);
   void refresh_listed(const Comm& comm, Particles& p);
   bool selected() const { return selected_; }
-  // Tests: select() sets the unlisted copies' moving fields to NaN, so that a step that reads
-  // one without a full refresh first shows in its results.
+  // Tests: select() sets the unlisted copies' refreshed fields to NaN (the contact count to
+  // -1), so that a step that reads one without a full refresh first shows in its results.
   void set_poison_unlisted(bool on) { poison_unlisted_ = on; }
   bool poisons_unlisted() const { return poison_unlisted_; }
 
