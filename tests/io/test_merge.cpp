@@ -44,6 +44,18 @@ protected:
     return path;
   }
 
+  // Snapshot 0 of particles 0, 1 and 2, spoiled by `spoil` before it is written.
+  template <class Spoil>
+  std::string write_spoiled(Spoil spoil) {
+    Particles p;
+    for (std::int64_t k : {0, 1, 2}) test::push(p, synthetic(k, 0, true));
+    p.n_owned = p.size();
+    spoil(p);
+    const std::string path = dir_ + "/" + snapshot_file_name(0);
+    write_snapshot(self_, path, p, test::sample_meta(5, 0.5), SnapshotOptions{true});
+    return path;
+  }
+
   // Four snapshots with a growing count; particle 3 leaves before the last one.
   std::vector<Frame> growing() {
     std::vector<Frame> frames;
@@ -158,12 +170,8 @@ TEST_F(Merge, DuplicateIdIsNamed) {
 
 // NaN means "absent" in the merged file: a NaN in a snapshot is refused, not merged into one.
 TEST_F(Merge, NonFiniteValueIsNamed) {
-  Particles p;
-  for (std::int64_t k : {0, 1, 2}) test::push(p, synthetic(k, 0, true));
-  p.n_owned = p.size();
-  p.v[1].y() = std::numeric_limits<double>::quiet_NaN();
-  const std::string path = dir_ + "/" + snapshot_file_name(0);
-  write_snapshot(self_, path, p, test::sample_meta(5, 0.5), SnapshotOptions{true});
+  const std::string path =
+      write_spoiled([](Particles& p) { p.v[1].y() = std::numeric_limits<double>::quiet_NaN(); });
   const std::string msg = error_of();
   EXPECT_NE(msg.find("'" + path + "' /particles/all/velocity row 1 (id " +
                      std::to_string(synthetic(1, 0, true).id) + "): not finite"),
@@ -174,12 +182,8 @@ TEST_F(Merge, NonFiniteValueIsNamed) {
 
 // A position outside the domain box is refused too: a run stops before it writes one.
 TEST_F(Merge, PositionOutsideTheBoxIsNamed) {
-  Particles p;
-  for (std::int64_t k : {0, 1, 2}) test::push(p, synthetic(k, 0, true));
-  p.n_owned = p.size();
-  p.x[2].z() = 5.0; // the sample box ends at z = 1.5
-  const std::string path = dir_ + "/" + snapshot_file_name(0);
-  write_snapshot(self_, path, p, test::sample_meta(5, 0.5), SnapshotOptions{true});
+  const std::string path =
+      write_spoiled([](Particles& p) { p.x[2].z() = 5.0; }); // the sample box ends at z = 1.5
   const std::string msg = error_of();
   EXPECT_NE(msg.find("'" + path + "' /particles/all/position row 2 (id " +
                      std::to_string(synthetic(2, 0, true).id) + "): z = 5"),
