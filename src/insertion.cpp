@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace segdem {
@@ -105,6 +106,13 @@ bool Feed::finished() const {
   return false;
 }
 
+double Feed::owed_mass() const {
+  if (!spec_.enabled || state_.events == 0 || finished()) return 0;
+  double due = spec_.mass_rate * static_cast<double>(state_.events) * spec_.interval;
+  if (spec_.target_mass > 0) due = std::min(due, spec_.target_mass);
+  return std::max(0.0, due - state_.inserted_mass);
+}
+
 void Feed::region_box(Vec3& lo, Vec3& hi) const {
   const double hx = spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.length;
   const double hy = spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.width;
@@ -140,6 +148,26 @@ bool Feed::try_place(int species, std::int64_t attempt, const std::vector<Obstac
   return true;
 }
 
+std::vector<Feed::Owed> Feed::owed_species(double due) const {
+  std::vector<double> fed = state_.fed_volume;
+  double mass = state_.inserted_mass;
+  std::int64_t count = state_.inserted;
+  std::vector<Owed> owed;
+  while (mass < due && (spec_.target_count == 0 || count < spec_.target_count)) {
+    const int k = next_species(fed, fractions_, volume_);
+    owed.push_back(Owed{k, static_cast<std::int64_t>(owed.size())});
+    fed[static_cast<std::size_t>(k)] += volume_[static_cast<std::size_t>(k)];
+    mass += mass_[static_cast<std::size_t>(k)];
+    ++count;
+  }
+  if (spec_.order == FeedOrder::LargestFirst) // ties (equal radii) keep the drawn order
+    std::stable_sort(owed.begin(), owed.end(), [this](const Owed& a, const Owed& b) {
+      return radius_[static_cast<std::size_t>(a.species)] >
+             radius_[static_cast<std::size_t>(b.species)];
+    });
+  return owed;
+}
+
 std::vector<NewParticle> Feed::run_event(double t, const std::vector<Obstacle>& obstacles,
                                          ParticleId& next_id, FeedEventReport& report) {
   std::vector<NewParticle> placed;
@@ -150,28 +178,33 @@ std::vector<NewParticle> Feed::run_event(double t, const std::vector<Obstacle>& 
   if (spec_.target_mass > 0) due = std::min(due, spec_.target_mass);
   std::int64_t attempt = 0;
   report = {};
-  double mass = state_.inserted_mass;
-  std::int64_t count = state_.inserted;
-  while (mass < due && (spec_.target_count == 0 || count < spec_.target_count)) {
-    const int k = next_species(state_.fed_volume, fractions_, volume_);
+  // A particle that finds no place ends the event for every particle drawn after it: what is
+  // placed is then the drawn sequence up to it (the mix stays tracked) plus, largest first, the
+  // larger spheres drawn later. Stopping at the first failure instead would, largest first, feed
+  // only large spheres into a crowded column. Interleaved, this is the first failure.
+  std::int64_t cutoff = std::numeric_limits<std::int64_t>::max();
+  std::vector<bool> blocked_now(blocked_.size(), false);
+  for (const Owed& o : owed_species(due)) {
+    if (o.drawn >= cutoff) continue;
+    const int k = o.species;
     ++report.requested;
     bool ok = false;
     Vec3 x;
     for (int a = 0; a < spec_.max_attempts && !ok; ++a)
       ok = try_place(k, attempt++, obstacles, placed, x);
     if (!ok) { // the region is full for now; the rest is owed to the next event
-      ++blocked_[static_cast<std::size_t>(k)];
-      break;
+      if (!blocked_now[static_cast<std::size_t>(k)]) ++blocked_[static_cast<std::size_t>(k)];
+      blocked_now[static_cast<std::size_t>(k)] = true;
+      cutoff = o.drawn;
+      continue;
     }
     placed.push_back(NewParticle{next_id++, k, x, spec_.velocity});
-    state_.fed_volume[k] += volume_[k];
-    mass += mass_[k];
-    ++count;
+    state_.fed_volume[static_cast<std::size_t>(k)] += volume_[static_cast<std::size_t>(k)];
+    state_.inserted_mass += mass_[static_cast<std::size_t>(k)];
+    ++state_.inserted;
   }
-  // Count what is still owed (in particles of the mean feed mass) as requested-but-missing.
+  // requested counts the particles tried: the placed ones and those that found no place.
   report.inserted = static_cast<std::int64_t>(placed.size());
-  state_.inserted = count;
-  state_.inserted_mass = mass;
   state_.requested += report.requested;
   const bool short_event = report.inserted < report.requested;
   if (short_event) {

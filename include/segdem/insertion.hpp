@@ -60,6 +60,9 @@ public:
   std::vector<NewParticle> run_event(double t, const std::vector<Obstacle>& obstacles,
                                      ParticleId& next_id, FeedEventReport& report);
 
+  // The mass the events so far owed but could not place, kg (0 when the feed is on schedule).
+  double owed_mass() const;
+
   FeedState& state() { return state_; }
   const FeedState& state() const { return state_; }
   // Per species, the events of this process that stopped because a particle of that species
@@ -67,6 +70,13 @@ public:
   const std::vector<std::int64_t>& blocked_events() const { return blocked_; }
 
 private:
+  struct Owed {
+    int species;
+    std::int64_t drawn; // its place in the sequence next_species drew
+  };
+  // The particles this event owes until `due` kg have been fed, in the order it places them:
+  // drawn by next_species, then sorted by decreasing radius for FeedOrder::LargestFirst.
+  std::vector<Owed> owed_species(double due) const;
   bool try_place(int species, std::int64_t attempt, const std::vector<Obstacle>& obstacles,
                  const std::vector<NewParticle>& placed, Vec3& x) const;
 

@@ -102,10 +102,14 @@ struct WallSpec {
 };
 
 enum class InletShape { Circle, Slot };
-// Where a fed particle may be placed in the inlet: the whole sphere inside it (segdem's
-// default), or only its centre (as LIGGGHTS and LAMMPS insert; the sphere may reach a radius
-// beyond the inlet's edge).
+// Where a fed particle may be placed in the inlet: only its centre inside it (the default, as
+// LIGGGHTS and LAMMPS insert; the sphere may reach a radius beyond the inlet's edge), or the
+// whole sphere.
 enum class FeedPlacement { WholeSphere, Center };
+// The order in which an event places the particles it owes: largest first (the default, as
+// LIGGGHTS' particledistribution/discrete inserts), or species interleaved in the order the
+// volume-fraction tracking draws them (segdem's rule before 2026-12-25). docs/physics.md 6.
+enum class FeedOrder { Interleaved, LargestFirst };
 
 // Central charging: particles appear in a prism above the inlet at a mass rate.
 struct FeedSpec {
@@ -123,7 +127,8 @@ struct FeedSpec {
   std::int64_t target_count = 0; // stop after this many particles (0: no count limit)
   double target_mass = 0;        // stop after this mass (0: no mass limit)
   int max_attempts = 0;          // placement attempts per particle per event
-  FeedPlacement placement = FeedPlacement::WholeSphere;
+  FeedPlacement placement = FeedPlacement::Center;
+  FeedOrder order = FeedOrder::LargestFirst;
 };
 
 // One-shot loose random packing of the feed mixture inside the walls, for beds and benchmarks.

@@ -1,6 +1,7 @@
 // derived_report: the numbers `segdem check` prints so a deck can be judged before it runs.
 // Every material number comes from MaterialTable; this file only arranges and estimates.
 #include "deck_internal.hpp"
+#include "segdem/feed_column.hpp"
 #include "segdem/io/deck.hpp"
 #include "segdem/materials.hpp"
 
@@ -219,6 +220,23 @@ std::string count_section(const Scene& s, double& total) {
   return "Particles\n" + columns(rows);
 }
 
+// The solid fraction of the insertion region (feed_column.hpp), per species and in all.
+std::string feed_column_rows(const Scene& s) {
+  const FeedColumnLoad load = feed_column_load(s);
+  Row head{"column solid fraction", "per event", "steady stream", "residence"};
+  std::vector<Row> rows{head};
+  for (std::size_t k = 0; k < s.species.size(); ++k)
+    rows.push_back({"  " + s.species[k].name, num(load.per_event[k]), num(load.in_column[k]),
+                    num(load.residence_s[k]) + " s"});
+  rows.push_back({"  all", num(load.per_event_total), num(load.in_column_total),
+                  load.in_column_total > kFeedColumnLimit
+                      ? "above the ~" + num(kFeedColumnLimit) + " random placement reaches"
+                      : "(random placement reaches ~" + num(kFeedColumnLimit) + ")"});
+  return columns(rows) +
+         "  (solid volume over the prism the centres may occupy; the steady column holds the "
+         "mass of the mean residence, its centres falling out of the region's bottom)\n";
+}
+
 std::string feed_section(const Scene& s) {
   if (!s.feed.enabled) return {};
   const FeedSpec& f = s.feed;
@@ -230,12 +248,19 @@ std::string feed_section(const Scene& s) {
     mass += n[k] * s.species[k].density * kPi / 6 * std::pow(s.species[k].diameter, 3);
   const double fill_end = f.start_time + mass / f.mass_rate;
   return "Feed\n" +
-         columns({{"mass rate", num(f.mass_rate) + " kg/s", ""},
-                  {"feed mass", num(mass) + " kg", "(of the target fill)"},
-                  {"feeding ends", num(fill_end) + " s",
-                   "(start_time + mass / mass_rate; duration " + num(s.time.duration) + " s)"},
-                  {"interval", num(f.interval) + " s",
-                   "(" + num(f.interval / s.time.dt) + " steps between insertions)"}});
+         columns(
+             {{"mass rate", num(f.mass_rate) + " kg/s", ""},
+              {"feed mass", num(mass) + " kg", "(of the target fill)"},
+              {"feeding ends", num(fill_end) + " s",
+               "(start_time + mass / mass_rate; duration " + num(s.time.duration) + " s)"},
+              {"interval", num(f.interval) + " s",
+               "(" + num(f.interval / s.time.dt) + " steps between insertions)"},
+              {"rule",
+               std::string(f.placement == FeedPlacement::Center ? "centre in the inlet"
+                                                                : "whole sphere in the inlet") +
+                   ", " + (f.order == FeedOrder::LargestFirst ? "largest first" : "interleaved"),
+               "(feed.placement, feed.order; docs/physics.md 6)"}}) +
+         feed_column_rows(s);
 }
 
 // Measured by segdem-bench on the stream scene (decks/bench-stream.toml, 30,000 particles, one

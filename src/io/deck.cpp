@@ -336,6 +336,7 @@ Scene build_scene(const Context& ctx, const toml::table& root_table) {
   read_neighbor(root, s);
   read_feed(root, s);
   check_cell_count(root, s);
+  check_feed_capacity(root, s);
   read_pack(root, s);
   check_pack_capacity(root, s);
   read_particles(root, s);

@@ -1,5 +1,6 @@
 #include "deck_checks.hpp"
 
+#include "segdem/feed_column.hpp"
 #include "segdem/materials.hpp"
 
 #include <algorithm>
@@ -168,6 +169,28 @@ void check_pack_capacity(const Table& root, Scene& s) {
     s.warnings.push_back(t.quoted("count") + ": " + what + ", more than the ~" +
                          approx(kUsualPackFraction) +
                          " a random placement reaches: the pack will likely place fewer");
+}
+
+void check_feed_capacity(const Table& root, Scene& s) {
+  if (!s.feed.enabled) return;
+  const Table t = *root.subtable("feed");
+  const FeedColumnLoad load = feed_column_load(s);
+  const std::string where = t.quoted("mass_rate");
+  if (!std::isfinite(load.in_column_total)) {
+    s.warnings.push_back(where + ": the fed particles never fall out of the insertion region "
+                                 "(neither gravity nor feed.velocity points down along z): the "
+                                 "region fills and the feed falls behind");
+    return;
+  }
+  if (load.in_column_total > kFeedColumnLimit)
+    s.warnings.push_back(where +
+                         ": in a steady stream the insertion region holds a solid "
+                         "fraction of " +
+                         approx(load.in_column_total) + " (" + approx(load.per_event_total) +
+                         " per event), more than the ~" + approx(kFeedColumnLimit) +
+                         " random placement reaches in a narrow column: events will come short "
+                         "and the feed fall behind; lower feed.mass_rate, or enlarge "
+                         "feed.region_height or the inlet");
 }
 
 } // namespace segdem::deck

@@ -21,5 +21,9 @@ void check_output_intervals(const Table& root, Scene& s);
 // A pack whose particles cannot fit its box: an error above random close packing, a warning
 // above what random placement reaches.
 void check_pack_capacity(const Table& root, Scene& s);
+// A feed whose insertion region, in a steady stream, is fuller than random placement reaches
+// (feed_column.hpp): a warning, since the run still works, only slower to fill than asked.
+// Needs the species, gravity, time and feed.
+void check_feed_capacity(const Table& root, Scene& s);
 
 } // namespace segdem::deck

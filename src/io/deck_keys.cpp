@@ -426,12 +426,22 @@ const std::vector<Key<FeedSpec>>& feed_table_keys() {
     v.push_back(real<S>("width", &S::width, positive("slot extent along y, m"), kRequired,
                         "slot extent along y, m")
                     .only("slot"));
-    v.push_back(choice<S>("placement", &S::placement, kFeedPlacements, FeedPlacement::WholeSphere,
-                          "where in the inlet a particle is placed: `\"whole_sphere\"`, the "
-                          "whole sphere inside the inlet's `diameter` (or `length` × `width`), "
-                          "so a 10 mm inlet confines the centres of 5 mm spheres to 2.5 mm; "
-                          "`\"center\"`, only the centre inside it, as LIGGGHTS and LAMMPS "
-                          "insert (a sphere may then reach its radius beyond the edge)"));
+    v.push_back(choice<S>("placement", &S::placement, kFeedPlacements, FeedPlacement::Center,
+                          "where in the inlet a particle is placed: `\"center\"`, only the "
+                          "centre inside the inlet's `diameter` (or `length` × `width`), as "
+                          "LIGGGHTS and LAMMPS insert (a sphere may then reach its radius beyond "
+                          "the edge); `\"whole_sphere\"`, the whole sphere inside it, so a 10 mm "
+                          "inlet confines the centres of 5 mm spheres to 2.5 mm (the default "
+                          "before 2026-12-25)"));
+    v.push_back(choice<S>("order", &S::order, kFeedOrders, FeedOrder::LargestFirst,
+                          "the order in which an event places what it owes: "
+                          "`\"largest_first\"`, every particle of the largest species first "
+                          "(as LIGGGHTS inserts a discrete distribution), so the large spheres "
+                          "find room anywhere in the inlet; `\"interleaved\"`, the species "
+                          "in the order the volume-fraction tracking draws them (the default "
+                          "before 2026-12-25). Either way the event's species counts are the "
+                          "same and the long-run mix tracks `feed_fraction` (docs/physics.md "
+                          "6)"));
     v.push_back(real<S>("region_height", &S::region_height,
                         positive("height of the insertion region, m"), kRequired,
                         "height of the insertion region above `center`, m"));
@@ -461,10 +471,12 @@ const std::vector<Key<FeedSpec>>& feed_table_keys() {
                                    "(when the feed stops), got neither");
                     }));
     v.push_back(integer<S>("max_attempts", &S::max_attempts,
-                           {1, kMaxFeedAttempts, "placement attempts per particle per event"}, 50,
+                           {1, kMaxFeedAttempts, "placement attempts per particle per event"}, 2000,
                            "placement attempts per particle per event (an event gives up at the "
                            "first particle it cannot place, the rest is owed to the next event: "
-                           "more attempts only cost time in a full region)"));
+                           "more attempts only cost time in a full region). 50 (the default "
+                           "before 2026-12-25) jams a still 10 mm column of the paper's mixture "
+                           "at a solid fraction of ~0.2, 2000 at ~0.3 (docs/physics.md 6)"));
     return v;
   }();
   return keys;

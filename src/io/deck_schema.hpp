@@ -50,6 +50,8 @@ inline constexpr std::array<Choice<BalanceMethod>, 3> kBalanceMethods{
      {"metis", BalanceMethod::Metis}}};
 inline constexpr std::array<Choice<FeedPlacement>, 2> kFeedPlacements{
     {{"whole_sphere", FeedPlacement::WholeSphere}, {"center", FeedPlacement::Center}}};
+inline constexpr std::array<Choice<FeedOrder>, 2> kFeedOrders{
+    {{"largest_first", FeedOrder::LargestFirst}, {"interleaved", FeedOrder::Interleaved}}};
 inline constexpr std::array<Choice<InletShape>, 2> kInletShapes{
     {{"circle", InletShape::Circle}, {"slot", InletShape::Slot}}};
 

@@ -10,6 +10,9 @@ namespace segdem {
 
 namespace {
 
+// A few short events are usual when the stream lands on a heap near the inlet; more are news.
+constexpr std::int64_t kFewShortEvents = 3;
+
 std::string format_eta(double s) {
   if (!(s >= 0) || s > 1e8) return "--:--:--";
   const long t = static_cast<long>(s);
@@ -71,7 +74,17 @@ void Progress::print_now(const Simulation& sim) {
       static_cast<long long>(target), ke.c_str(), 100.0 * g.max_overlap_ratio,
       static_cast<long long>(g.pair_contacts + g.wall_contacts), imbalance, rate,
       ns_per_particle_step(), format_eta(rate > 0 ? remaining / rate : -1).c_str());
-  out_ << line << std::flush;
+  out_ << line;
+  // A feed that falls behind says so while it does (the same on every rank: each runs the feed).
+  const FeedState& f = sim.feed().state();
+  if (f.shortfall_events > kFewShortEvents)
+    out_ << "         feed behind: " << f.shortfall_events << " of " << f.events
+         << " events short, " << sim.feed().owed_mass() << " kg owed"
+         << (f.consecutive_short > 0
+                 ? " (the last " + std::to_string(f.consecutive_short) + " in a row)"
+                 : std::string(" (on schedule again)"))
+         << "\n";
+  out_ << std::flush;
 }
 
 void print_header(const Simulation& sim, std::ostream& out) {

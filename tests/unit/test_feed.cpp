@@ -1,7 +1,9 @@
 // The feed on its own (insertion.hpp), against what the deck reference promises: the first event
 // at start_time inserts the mass of its interval, "whole_sphere" keeps every sphere inside the
 // inlet while "center" only keeps the centres inside it, and an event that finds no place names
-// the species that blocked it.
+// the species that blocked it. feed.order: "largest_first" places every large sphere of an event
+// before any small one, "interleaved" in the order the volume tracking draws them; both place the
+// same species counts per event and keep the long-run mix within one particle of feed_fraction.
 #include "segdem/insertion.hpp"
 #include "segdem/materials.hpp"
 #include "test_scenes.hpp"
@@ -14,7 +16,7 @@
 namespace segdem {
 namespace {
 
-Scene feed_scene(FeedPlacement placement) {
+Scene feed_scene(FeedPlacement placement, FeedOrder order = FeedOrder::LargestFirst) {
   Scene s = scenes::paper_scene(1e-5, 1.0);
   FeedSpec& f = s.feed;
   f.enabled = true;
@@ -28,6 +30,7 @@ Scene feed_scene(FeedPlacement placement) {
   f.target_count = 100000;
   f.max_attempts = 200;
   f.placement = placement;
+  f.order = order;
   return s;
 }
 
@@ -85,7 +88,7 @@ TEST(Feed, WholeSphereKeepsSpheresInsideTheInletCenterOnlyTheCentres) {
 }
 
 TEST(Feed, AnEventThatFindsNoPlaceNamesTheSpeciesThatBlockedIt) {
-  const Scene s = feed_scene(FeedPlacement::WholeSphere);
+  const Scene s = feed_scene(FeedPlacement::WholeSphere, FeedOrder::Interleaved);
   const MaterialTable m(s);
   Feed feed(s, m);
   // One obstacle filling the whole insertion region.
@@ -94,12 +97,141 @@ TEST(Feed, AnEventThatFindsNoPlaceNamesTheSpeciesThatBlockedIt) {
   FeedEventReport report;
   EXPECT_TRUE(feed.run_event(0.01, wall_of_grains, next, report).empty());
   EXPECT_EQ(report.inserted, 0);
-  EXPECT_EQ(report.requested, 1); // it gives up at the first particle
+  EXPECT_EQ(report.requested, 1); // interleaved, it gives up at the first particle
   const std::vector<std::int64_t>& blocked = feed.blocked_events();
   ASSERT_EQ(blocked.size(), 2u);
   EXPECT_EQ(blocked[0] + blocked[1], 1);
   feed.run_event(0.012, {}, next, report); // an empty region: nothing more is blocked
   EXPECT_EQ(feed.blocked_events()[0] + feed.blocked_events()[1], 1);
+}
+
+// Largest first in a full region: the first drawn particle is small (equal deficits, the first
+// species wins), the large one drawn after it is tried first and fails, which ends the event for
+// everything drawn after the large one; the small one drawn before it is still tried.
+TEST(Feed, LargestFirstAFailureEndsTheEventForWhatWasDrawnAfterIt) {
+  const Scene s = feed_scene(FeedPlacement::Center, FeedOrder::LargestFirst);
+  const MaterialTable m(s);
+  Feed feed(s, m);
+  const std::vector<Obstacle> wall_of_grains{{Vec3(0, 0, 0.025), 0.2}};
+  ParticleId next = 0;
+  FeedEventReport report;
+  EXPECT_TRUE(feed.run_event(0.01, wall_of_grains, next, report).empty());
+  EXPECT_EQ(report.requested, 2);
+  EXPECT_EQ(feed.blocked_events()[0], 1);
+  EXPECT_EQ(feed.blocked_events()[1], 1);
+}
+
+// Runs `events` events; every third one meets an obstacle that leaves room for only part of
+// what is owed, so shortfalls and their carry-over are exercised too. `complete` (if given)
+// says which events placed all they owed.
+std::vector<std::vector<NewParticle>> run_events(Feed& feed, int events,
+                                                 std::vector<bool>* complete = nullptr) {
+  std::vector<std::vector<NewParticle>> out;
+  ParticleId next = 0;
+  for (int e = 0; e < events; ++e) {
+    FeedEventReport report;
+    std::vector<Obstacle> obstacles;
+    // Leaves only a layer at the bottom edge of the column, room for small spheres only.
+    if (e % 3 == 2) obstacles.push_back(Obstacle{Vec3(0, 0, 0.028), 0.0265});
+    out.push_back(feed.run_event(0.01 + e * 0.002, obstacles, next, report));
+    if (complete) complete->push_back(report.inserted == report.requested);
+  }
+  return out;
+}
+
+TEST(Feed, LargestFirstPlacesEveryLargeSphereOfAnEventBeforeAnySmallOne) {
+  const Scene s = feed_scene(FeedPlacement::Center, FeedOrder::LargestFirst);
+  const MaterialTable m(s);
+  Feed feed(s, m);
+  int mixed_events = 0;
+  for (const std::vector<NewParticle>& event : run_events(feed, 300)) {
+    bool seen_small = false, seen_large = false;
+    for (const NewParticle& p : event) {
+      if (p.species == 0) seen_small = true;
+      if (p.species == 1) {
+        EXPECT_FALSE(seen_small) << "a large sphere placed after a small one, id " << p.id;
+        seen_large = true;
+      }
+    }
+    mixed_events += seen_small && seen_large;
+  }
+  EXPECT_GT(mixed_events, 50) << "the test needs events that place both species";
+}
+
+// Interleaved: each particle is the species next_species names for the volume fed so far (a
+// replay from the placed particles alone).
+TEST(Feed, InterleavedPlacesTheSpeciesInTheOrderTheTrackingDrawsThem) {
+  const Scene s = feed_scene(FeedPlacement::Center, FeedOrder::Interleaved);
+  const MaterialTable m(s);
+  Feed feed(s, m);
+  const std::vector<double> fractions{0.5, 0.5};
+  const std::vector<double> volume{std::pow(0.002, 3) * std::numbers::pi / 6,
+                                   std::pow(0.005, 3) * std::numbers::pi / 6};
+  std::vector<double> fed(2, 0.0);
+  int switches = 0, previous = -1;
+  for (const std::vector<NewParticle>& event : run_events(feed, 300))
+    for (const NewParticle& p : event) {
+      ASSERT_EQ(p.species, next_species(fed, fractions, volume)) << "id " << p.id;
+      fed[static_cast<std::size_t>(p.species)] += volume[static_cast<std::size_t>(p.species)];
+      switches += previous >= 0 && p.species != previous;
+      previous = p.species;
+    }
+  EXPECT_GT(switches, 150) << "interleaved: the species alternate within events";
+}
+
+// The fed volume of each species, counted from the placed particles.
+std::vector<double> fed_volume(const Scene& s, const std::vector<std::vector<NewParticle>>& events,
+                               std::size_t upto) {
+  std::vector<double> v(2, 0.0);
+  for (std::size_t e = 0; e < upto; ++e)
+    for (const NewParticle& p : events[e])
+      v[static_cast<std::size_t>(p.species)] += mass_of(s, p.species) / 900.0;
+  return v;
+}
+
+// A short event may leave a deficit (largest first: the small spheres it could not place); the
+// next complete event makes it up, so the check is after every event that placed all it owed.
+// "One particle" is one of the largest: an event that owes half a large sphere places a whole.
+TEST(Feed, EitherOrderKeepsTheLongRunMixWithinOneParticleOfTheFeedFraction) {
+  for (const FeedOrder order : {FeedOrder::LargestFirst, FeedOrder::Interleaved}) {
+    const Scene s = feed_scene(FeedPlacement::Center, order);
+    const MaterialTable m(s);
+    Feed feed(s, m);
+    std::vector<bool> complete;
+    const auto events = run_events(feed, 300, &complete);
+    EXPECT_GT(feed.state().shortfall_events, 50) << "the obstacles should leave events short";
+    int checked = 0;
+    for (std::size_t upto = 1; upto <= events.size(); ++upto) {
+      if (!complete[upto - 1]) continue;
+      ++checked;
+      const std::vector<double> v = fed_volume(s, events, upto);
+      const double total = v[0] + v[1];
+      for (int k = 0; k < 2; ++k) {
+        const double one = mass_of(s, 1) / 900.0;
+        EXPECT_LE(std::abs(v[k] - 0.5 * total), one)
+            << "species " << k << " after " << upto << " events, order "
+            << (order == FeedOrder::LargestFirst ? "largest_first" : "interleaved");
+      }
+    }
+    EXPECT_GT(checked, 150);
+  }
+}
+
+// Without obstacles the two orders owe and place the same species counts in every event.
+TEST(Feed, BothOrdersPlaceTheSameSpeciesCountsPerEvent) {
+  const Scene a = feed_scene(FeedPlacement::Center, FeedOrder::LargestFirst);
+  const Scene b = feed_scene(FeedPlacement::Center, FeedOrder::Interleaved);
+  const MaterialTable ma(a), mb(b);
+  Feed fa(a, ma), fb(b, mb);
+  ParticleId na = 0, nb = 0;
+  for (int e = 0; e < 50; ++e) {
+    FeedEventReport ra, rb;
+    int count_a[2] = {0, 0}, count_b[2] = {0, 0};
+    for (const NewParticle& p : fa.run_event(0.01 + e * 0.002, {}, na, ra)) ++count_a[p.species];
+    for (const NewParticle& p : fb.run_event(0.01 + e * 0.002, {}, nb, rb)) ++count_b[p.species];
+    EXPECT_EQ(count_a[0], count_b[0]) << "event " << e;
+    EXPECT_EQ(count_a[1], count_b[1]) << "event " << e;
+  }
 }
 
 } // namespace
