@@ -12,6 +12,8 @@ namespace {
 
 // A few short events are usual when the stream lands on a heap near the inlet; more are news.
 constexpr std::int64_t kFewShortEvents = 3;
+// Owing up to two events' mass is a feed keeping up event by event; more is a backlog.
+constexpr double kBehindEvents = 2;
 
 std::string format_eta(double s) {
   if (!(s >= 0) || s > 1e8) return "--:--:--";
@@ -75,15 +77,21 @@ void Progress::print_now(const Simulation& sim) {
       static_cast<long long>(g.pair_contacts + g.wall_contacts), imbalance, rate,
       ns_per_particle_step(), format_eta(rate > 0 ? remaining / rate : -1).c_str());
   out_ << line;
-  // A feed that falls behind says so while it does (the same on every rank: each runs the feed).
+  // A feed with short events says so while it runs (the same on every rank: each runs the feed),
+  // and that it is falling behind once it owes more than kBehindEvents events' mass.
   const FeedState& f = sim.feed().state();
-  if (f.shortfall_events > kFewShortEvents)
-    out_ << "         feed behind: " << f.shortfall_events << " of " << f.events
-         << " events short, " << sim.feed().owed_mass() << " kg owed"
-         << (f.consecutive_short > 0
-                 ? " (the last " + std::to_string(f.consecutive_short) + " in a row)"
-                 : std::string(" (on schedule again)"))
-         << "\n";
+  if (f.shortfall_events > kFewShortEvents) {
+    const FeedSpec& spec = sim.scene().feed;
+    const double events_owed = sim.feed().owed_mass() / (spec.mass_rate * spec.interval);
+    char feed[200];
+    std::snprintf(feed, sizeof feed,
+                  "         feed: %lld of %lld events short, %.3g kg owed (%.1f events' mass)%s\n",
+                  static_cast<long long>(f.shortfall_events), static_cast<long long>(f.events),
+                  sim.feed().owed_mass(), events_owed,
+                  events_owed > kBehindEvents ? ": FALLING BEHIND (segdem check: feed column)"
+                                              : "");
+    out_ << feed;
+  }
   out_ << std::flush;
 }
 

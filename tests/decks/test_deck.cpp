@@ -91,13 +91,15 @@ TEST(GoodDeck, HopperGivesItsValuesAndTheDefaults) {
   EXPECT_EQ(f.center, Vec3(0, 0, 0.3));
   EXPECT_EQ(f.diameter, 0.01);
   EXPECT_EQ(f.region_height, 0.05);
-  EXPECT_EQ(f.mass_rate, 0.05);
+  EXPECT_EQ(f.mass_rate, 0.005);
   EXPECT_EQ(f.velocity, Vec3::Zero());
   EXPECT_EQ(f.start_time, 0.0);
   EXPECT_EQ(f.interval, 20 * s.time.dt);
   EXPECT_EQ(f.target_count, 0);
   EXPECT_EQ(f.target_mass, 0.576);
-  EXPECT_EQ(f.max_attempts, 50);
+  EXPECT_EQ(f.max_attempts, 2000);
+  EXPECT_EQ(f.placement, FeedPlacement::Center);
+  EXPECT_EQ(f.order, FeedOrder::LargestFirst);
 
   EXPECT_FALSE(s.pack.enabled);
   EXPECT_TRUE(s.particles.empty());

@@ -35,11 +35,12 @@ mpi=("${MPIEXEC:-mpiexec}" -n 2)
 line=$(grep "^feed:" "$work.log") || fail "no feed line"
 echo "$line"
 grep -q " 0 events could not place all they asked for" <<<"$line" || fail "events came short"
-grep -q "feed behind" "$work.log" && fail "a progress line said the feed was behind"
+grep -q "FALLING BEHIND" "$work.log" && fail "a progress line said the feed was falling behind"
 # 0.1 kg/s for 0.1 s: the column overfills within a few events, and the progress lines say so.
 "${mpi[@]}" "$segdem" run "$deck" --out "$work-fast" --set feed.mass_rate=0.1 \
   --set time.duration=0.1 --set output.progress_interval=0.01 >"$work-fast.log" 2>&1 ||
   { tail -20 "$work-fast.log"; fail "fast run"; }
-grep -E "feed behind: [0-9]+ of [0-9]+ events short, [0-9.e-]+ kg owed" "$work-fast.log" | tail -1 ||
+grep -E "feed: [0-9]+ of [0-9]+ events short, [0-9.e-]+ kg owed \([0-9.]+ events' mass\): FALLING BEHIND" \
+  "$work-fast.log" | tail -1 ||
   fail "no progress line said the feed was behind: $(tail -5 "$work-fast.log")"
 echo "run: every event placed at 0.025 kg/s; the overfilled feed said it was behind"

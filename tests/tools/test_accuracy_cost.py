@@ -76,6 +76,18 @@ for head in ("## Table A", "## Table B", "## Table C", "## Recommendation"):
 check((doc.parent / "figures" / "accuracy-vs-cost.png").stat().st_size > 10000,
       "the Pareto figure is written")
 
+# A section another ladder wrote, after the kept marker, survives a new report; the generated
+# part is written anew (not appended twice).
+kept = ("<!-- kept by tools/accuracy-cost report: a test section -->\n"
+        "## Table B, test rows\n\nkept text 7f3a\n")
+doc.write_text(text.rstrip() + "\n\n" + kept)
+run("report", out, "--doc", doc, "--reference-count", "300")
+again = doc.read_text()
+check(again.count("kept text 7f3a") == 1 and again.rstrip().endswith("kept text 7f3a"),
+      "the kept section is kept once, at the end")
+check(again.count("## Table A") == 1, "the generated part is not duplicated")
+text = again
+
 # Per-contact errors converge with dt; the converged restitution is the clamped Table 1 value.
 contacts = json.loads((out / "contacts.json").read_text())
 by_ratio = {round(r["dt_over_t_r"], 3): {c["contact"]: c for c in r["contacts"]}
