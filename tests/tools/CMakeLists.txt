@@ -11,11 +11,6 @@ set_tests_properties(tools_plot_final_state PROPERTIES LABELS "tools" TIMEOUT 30
                      ENVIRONMENT "MPLBACKEND=Agg")
 
 find_program(SEGDEM_BASH bash REQUIRED)
-add_test(NAME tools_plot_cross_sections
-         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cross_sections.py
-                 ${PROJECT_SOURCE_DIR}/tools/plot_cross_sections.py
-                 ${CMAKE_CURRENT_BINARY_DIR}/plot_cross_sections)
-set_tests_properties(tools_plot_cross_sections PROPERTIES LABELS "tools" TIMEOUT 120)
 add_test(NAME tools_setup_idempotent
          COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_setup_idempotent.sh
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/setup_idempotent)

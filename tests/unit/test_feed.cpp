@@ -87,16 +87,20 @@ TEST(Feed, WholeSphereKeepsSpheresInsideTheInletCenterOnlyTheCentres) {
   }
 }
 
-TEST(Feed, AnEventThatFindsNoPlaceNamesTheSpeciesThatBlockedIt) {
-  const Scene s = feed_scene(FeedPlacement::WholeSphere, FeedOrder::Interleaved);
-  const MaterialTable m(s);
-  Feed feed(s, m);
-  // One obstacle filling the whole insertion region.
+// One event at t = 0.01 s into an insertion region that one huge obstacle fills.
+FeedEventReport event_into_full_region(Feed& feed, ParticleId& next) {
   const std::vector<Obstacle> wall_of_grains{{Vec3(0, 0, 0.025), 0.2}};
-  ParticleId next = 0;
   FeedEventReport report;
   EXPECT_TRUE(feed.run_event(0.01, wall_of_grains, next, report).empty());
   EXPECT_EQ(report.inserted, 0);
+  return report;
+}
+
+TEST(Feed, AnEventThatFindsNoPlaceNamesTheSpeciesThatBlockedIt) {
+  const Scene s = feed_scene(FeedPlacement::WholeSphere, FeedOrder::Interleaved);
+  Feed feed(s, MaterialTable(s));
+  ParticleId next = 0;
+  FeedEventReport report = event_into_full_region(feed, next);
   EXPECT_EQ(report.requested, 1); // interleaved, it gives up at the first particle
   const std::vector<std::int64_t>& blocked = feed.blocked_events();
   ASSERT_EQ(blocked.size(), 2u);
@@ -110,13 +114,9 @@ TEST(Feed, AnEventThatFindsNoPlaceNamesTheSpeciesThatBlockedIt) {
 // everything drawn after the large one; the small one drawn before it is still tried.
 TEST(Feed, LargestFirstAFailureEndsTheEventForWhatWasDrawnAfterIt) {
   const Scene s = feed_scene(FeedPlacement::Center, FeedOrder::LargestFirst);
-  const MaterialTable m(s);
-  Feed feed(s, m);
-  const std::vector<Obstacle> wall_of_grains{{Vec3(0, 0, 0.025), 0.2}};
+  Feed feed(s, MaterialTable(s));
   ParticleId next = 0;
-  FeedEventReport report;
-  EXPECT_TRUE(feed.run_event(0.01, wall_of_grains, next, report).empty());
-  EXPECT_EQ(report.requested, 2);
+  EXPECT_EQ(event_into_full_region(feed, next).requested, 2);
   EXPECT_EQ(feed.blocked_events()[0], 1);
   EXPECT_EQ(feed.blocked_events()[1], 1);
 }
