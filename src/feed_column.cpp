@@ -50,10 +50,13 @@ FeedColumnLoad feed_column_load(const Scene& s) {
     const double solid_rate = mixture_density > 0 ? f.mass_rate * sp.feed_fraction / mixture_density
                                                   : 0.0; // m^3 of this species per s
     const double residence = mean_fall_time(height, v0, a);
-    const double event =
-        volume > 0 ? solid_rate * f.interval / volume : std::numeric_limits<double>::infinity();
-    const double column = volume > 0 ? solid_rate * (residence + f.interval) / volume
-                                     : std::numeric_limits<double>::infinity();
+    // A species the feed never draws fills nothing (and 0 * inf would be NaN).
+    const double inf = std::numeric_limits<double>::infinity();
+    const double event = solid_rate == 0 ? 0.0 : area > 0 ? solid_rate * f.interval / volume : inf;
+    const double column = solid_rate == 0 ? 0.0
+                          : area > 0      ? solid_rate * (residence + f.interval) / volume
+                                          : inf;
+    if (solid_rate > 0 && area == 0) out.no_room = true;
     out.per_event.push_back(event);
     out.in_column.push_back(column);
     out.residence_s.push_back(residence);

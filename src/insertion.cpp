@@ -114,8 +114,14 @@ double Feed::owed_mass() const {
 }
 
 void Feed::region_box(Vec3& lo, Vec3& hi) const {
-  const double hx = spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.length;
-  const double hy = spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.width;
+  // Centre placement puts centres up to the inlet's edge, so spheres reach a radius past it.
+  const double reach = spec_.placement == FeedPlacement::Center
+                           ? *std::max_element(radius_.begin(), radius_.end())
+                           : 0.0;
+  const double hx =
+      (spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.length) + reach;
+  const double hy =
+      (spec_.shape == InletShape::Circle ? 0.5 * spec_.diameter : 0.5 * spec_.width) + reach;
   lo = spec_.center - Vec3(hx, hy, 0);
   hi = spec_.center + Vec3(hx, hy, spec_.region_height);
 }

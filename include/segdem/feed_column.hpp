@@ -24,8 +24,12 @@ struct FeedColumnLoad {
   double per_event_total = 0;    // the sums over the species
   double in_column_total = 0;
   // Per species: the mean time a centre placed in the region takes to fall out of its bottom
-  // (gravity and feed.velocity along z); infinite when it never does.
+  // (gravity and feed.velocity along z); infinite when it never does (the column fractions are
+  // then infinite too).
   std::vector<double> residence_s;
+  // A fed species has no room for its centres (whole-sphere placement in an inlet narrower than
+  // its diameter): its fractions are infinite.
+  bool no_room = false;
 };
 
 FeedColumnLoad feed_column_load(const Scene& s);

@@ -54,7 +54,8 @@ public:
   // True when an insertion event is due at the start of step `step` (time t = step * dt).
   bool event_due(std::int64_t step) const;
   bool finished() const;
-  // The axis-aligned box that holds every placement of the feed (for gathering obstacles).
+  // The axis-aligned box that holds every sphere the feed places (an obstacle that may overlap
+  // one has its centre within the largest radius of it).
   void region_box(Vec3& lo, Vec3& hi) const;
   // Runs the next event at time t; ids come from next_id, which advances.
   std::vector<NewParticle> run_event(double t, const std::vector<Obstacle>& obstacles,
@@ -65,8 +66,8 @@ public:
 
   FeedState& state() { return state_; }
   const FeedState& state() const { return state_; }
-  // Per species, the events of this process that stopped because a particle of that species
-  // found no place (not checkpointed: a report, not state).
+  // Per species, the events of this process in which a particle of that species found no place
+  // (largest first, one event may count for several species; not checkpointed: a report).
   const std::vector<std::int64_t>& blocked_events() const { return blocked_; }
 
 private:

@@ -225,11 +225,18 @@ std::string feed_column_rows(const Scene& s) {
   const FeedColumnLoad load = feed_column_load(s);
   Row head{"column solid fraction", "per event", "steady stream", "residence"};
   std::vector<Row> rows{head};
+  const auto fraction = [](double x) { return std::isfinite(x) ? num(x) : "no room"; };
+  const auto held = [&](double x, double residence) {
+    return std::isfinite(residence) ? fraction(x) : "fills up";
+  };
   for (std::size_t k = 0; k < s.species.size(); ++k)
-    rows.push_back({"  " + s.species[k].name, num(load.per_event[k]), num(load.in_column[k]),
-                    num(load.residence_s[k]) + " s"});
-  rows.push_back({"  all", num(load.per_event_total), num(load.in_column_total),
-                  load.in_column_total > kFeedColumnLimit
+    rows.push_back(
+        {"  " + s.species[k].name, fraction(load.per_event[k]),
+         held(load.in_column[k], load.residence_s[k]),
+         std::isfinite(load.residence_s[k]) ? num(load.residence_s[k]) + " s" : "never leaves"});
+  rows.push_back({"  all", fraction(load.per_event_total),
+                  std::isfinite(load.in_column_total) ? num(load.in_column_total) : "fills up",
+                  !(load.in_column_total <= kFeedColumnLimit)
                       ? "above the ~" + num(kFeedColumnLimit) + " random placement reaches"
                       : "(random placement reaches ~" + num(kFeedColumnLimit) + ")"});
   return columns(rows) +

@@ -176,10 +176,19 @@ void check_feed_capacity(const Table& root, Scene& s) {
   const Table t = *root.subtable("feed");
   const FeedColumnLoad load = feed_column_load(s);
   const std::string where = t.quoted("mass_rate");
+  if (load.no_room) {
+    s.warnings.push_back(where + ": a fed species is wider than the inlet, so feed.placement = "
+                                 "\"whole_sphere\" leaves its centres no room but the axis: use "
+                                 "\"center\" or a wider inlet");
+    return;
+  }
   if (!std::isfinite(load.in_column_total)) {
-    s.warnings.push_back(where + ": the fed particles never fall out of the insertion region "
-                                 "(neither gravity nor feed.velocity points down along z): the "
-                                 "region fills and the feed falls behind");
+    s.warnings.push_back(where +
+                         ": the fed particles never fall out of the bottom of the "
+                         "insertion region (gravity z " +
+                         approx(s.gravity.z()) + " m/s^2, feed.velocity z " +
+                         approx(s.feed.velocity.z()) +
+                         " m/s): the region fills and the feed falls behind");
     return;
   }
   if (load.in_column_total > kFeedColumnLimit)

@@ -472,9 +472,10 @@ const std::vector<Key<FeedSpec>>& feed_table_keys() {
                     }));
     v.push_back(integer<S>("max_attempts", &S::max_attempts,
                            {1, kMaxFeedAttempts, "placement attempts per particle per event"}, 2000,
-                           "placement attempts per particle per event (an event gives up at the "
-                           "first particle it cannot place, the rest is owed to the next event: "
-                           "more attempts only cost time in a full region). 50 (the default "
+                           "placement attempts per particle per event (a particle that finds no "
+                           "place ends the event for the particles drawn after it, which are owed "
+                           "to the next event: more attempts only cost time in a full region). 50 "
+                           "(the default "
                            "before 2026-12-25) jams a still 10 mm column of the paper's mixture "
                            "at a solid fraction of ~0.2, 2000 at ~0.3 (docs/physics.md 6)"));
     return v;

@@ -74,6 +74,30 @@ std::vector<double> reach(FeedPlacement placement) {
   return out;
 }
 
+// region_box is where the caller gathers obstacles (widened by the largest radius): every placed
+// sphere, not only its centre, must lie in it, or an obstacle near the edge goes unseen.
+TEST(Feed, RegionBoxHoldsEveryPlacedSphere) {
+  for (const FeedPlacement placement : {FeedPlacement::WholeSphere, FeedPlacement::Center}) {
+    const Scene s = feed_scene(placement);
+    Feed feed(s, MaterialTable(s));
+    Vec3 lo, hi;
+    feed.region_box(lo, hi);
+    ParticleId next = 0;
+    double widest = 0;
+    for (int e = 0; e < 400; ++e) {
+      FeedEventReport report;
+      for (const NewParticle& p : feed.run_event(0.01 + e * 0.002, {}, next, report)) {
+        const double r = 0.5 * s.species[static_cast<std::size_t>(p.species)].diameter;
+        EXPECT_TRUE(((p.x.array() - r) >= lo.array()).all() &&
+                    ((p.x.array() + r) <= hi.array()).all())
+            << "id " << p.id << " at " << p.x.transpose() << ", r " << r;
+        widest = std::max(widest, std::hypot(p.x.x(), p.x.y()) + r);
+      }
+    }
+    EXPECT_GT(widest, 0.9 * (hi.x() - lo.x()) / 2) << "the box is not far too wide";
+  }
+}
+
 TEST(Feed, WholeSphereKeepsSpheresInsideTheInletCenterOnlyTheCentres) {
   const std::vector<double> whole = reach(FeedPlacement::WholeSphere);
   const std::vector<double> center = reach(FeedPlacement::Center);
@@ -217,21 +241,41 @@ TEST(Feed, EitherOrderKeepsTheLongRunMixWithinOneParticleOfTheFeedFraction) {
   }
 }
 
-// Without obstacles the two orders owe and place the same species counts in every event.
-TEST(Feed, BothOrdersPlaceTheSameSpeciesCountsPerEvent) {
-  const Scene a = feed_scene(FeedPlacement::Center, FeedOrder::LargestFirst);
-  const Scene b = feed_scene(FeedPlacement::Center, FeedOrder::Interleaved);
-  const MaterialTable ma(a), mb(b);
-  Feed fa(a, ma), fb(b, mb);
-  ParticleId na = 0, nb = 0;
-  for (int e = 0; e < 50; ++e) {
-    FeedEventReport ra, rb;
-    int count_a[2] = {0, 0}, count_b[2] = {0, 0};
-    for (const NewParticle& p : fa.run_event(0.01 + e * 0.002, {}, na, ra)) ++count_a[p.species];
-    for (const NewParticle& p : fb.run_event(0.01 + e * 0.002, {}, nb, rb)) ++count_b[p.species];
-    EXPECT_EQ(count_a[0], count_b[0]) << "event " << e;
-    EXPECT_EQ(count_a[1], count_b[1]) << "event " << e;
+// The rule of before 2026-12-25, written out again from its description (draw the species with
+// the largest deficit, place it, stop the event at the first particle that finds no place, owe
+// the rest), must draw the same species and sum the same masses and volumes, bit for bit, as
+// feed.order = "interleaved": decks that name the old rule keep their results. (Positions come
+// from the unchanged try_place; a run against the build of fd24e45 matched in every dataset.)
+TEST(Feed, InterleavedDrawsAndSumsAsTheOldRule) {
+  const Scene s = feed_scene(FeedPlacement::WholeSphere, FeedOrder::Interleaved);
+  const MaterialTable m(s);
+  Feed feed(s, m);
+  const std::vector<double> fractions{0.5, 0.5};
+  std::vector<double> volume, mass;
+  for (int k = 0; k < 2; ++k) {
+    const double r = m.species(k).radius;
+    mass.push_back(m.species(k).mass);
+    volume.push_back(4.0 / 3.0 * std::numbers::pi * r * r * r);
   }
+  std::vector<double> fed(2, 0.0);
+  double inserted_mass = 0;
+  std::int64_t compared = 0;
+  const std::vector<std::vector<NewParticle>> events = run_events(feed, 300);
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const double t = 0.01 + static_cast<double>(e) * 0.002;
+    const double due = s.feed.mass_rate * (t - s.feed.start_time + s.feed.interval);
+    for (const NewParticle& p : events[e]) {
+      ASSERT_LT(inserted_mass, due) << "event " << e << " placed past what was due";
+      ASSERT_EQ(p.species, next_species(fed, fractions, volume)) << "event " << e;
+      fed[static_cast<std::size_t>(p.species)] += volume[static_cast<std::size_t>(p.species)];
+      inserted_mass += mass[static_cast<std::size_t>(p.species)];
+      ++compared;
+    }
+  }
+  // The same sums in the same order: bitwise, not within a tolerance.
+  EXPECT_EQ(feed.state().inserted_mass, inserted_mass);
+  EXPECT_EQ(feed.state().fed_volume, fed);
+  EXPECT_GT(compared, 1000);
 }
 
 } // namespace

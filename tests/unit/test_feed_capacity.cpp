@@ -91,18 +91,46 @@ TEST(FeedCapacity, EveryRuleAndAttemptCount) {
   for (const double d : {0.010, 0.020})
     for (const char* placement : {"center", "whole_sphere"})
       for (const char* order : {"largest_first", "interleaved"}) {
-        double previous = 0;
+        double first = 0, reached = 0;
         for (const int attempts : {50, 200, 1000, 4000}) {
           const Scene s = still_column(d, {std::string("feed.placement=\"") + placement + "\"",
                                            std::string("feed.order=\"") + order + "\"",
                                            "feed.max_attempts=" + std::to_string(attempts)});
-          const double reached = jamming_fraction(s);
+          reached = jamming_fraction(s);
           std::printf("still column %2.0f mm, %-12s %-13s %4d attempts: jams at %.3f\n", d * 1e3,
                       placement, order, attempts, reached);
-          EXPECT_GT(reached, 0.5 * previous);
-          previous = reached;
+          if (attempts == 50) first = reached;
         }
+        EXPECT_GT(reached, first + 0.03) << "4000 attempts fill further than 50";
       }
+}
+
+// feed_column_load against closed forms: with no gravity a centre placed at u falls out after
+// u / v0, a mean of h / (2 v0); from rest under g after sqrt(2u/g), a mean of (2/3) sqrt(2h/g).
+TEST(FeedCapacity, ColumnLoadMatchesClosedForms) {
+  Scene s = still_column(0.010, {"feed.velocity=[0.0, 0.0, -2.0]"});
+  const double h_small = 0.05 - 0.002, h_large = 0.05 - 0.005;
+  FeedColumnLoad load = feed_column_load(s);
+  EXPECT_NEAR(load.residence_s[0], h_small / 4.0, 1e-12);
+  EXPECT_NEAR(load.residence_s[1], h_large / 4.0, 1e-12);
+  // Per event: the species' solid volume over its prism (centre placement: the whole inlet).
+  const double solid = 0.002 * 0.002 / 900.0 * 0.5; // mass rate * interval / rho * fraction
+  EXPECT_NEAR(load.per_event[0], solid / (std::numbers::pi * 0.005 * 0.005 * h_small), 1e-12);
+  EXPECT_NEAR(load.in_column[1], load.per_event[1] * (h_large / 4.0 + 0.002) / 0.002,
+              1e-12 * load.in_column[1]);
+  s = still_column(0.010, {"gravity.g=[0.0, 0.0, -9.81]"});
+  load = feed_column_load(s);
+  EXPECT_NEAR(load.residence_s[0], 2.0 / 3.0 * std::sqrt(2 * h_small / 9.81), 1e-4);
+  // Nothing leaves a still column: infinite, never NaN, and a species not fed fills nothing.
+  s = still_column(0.010, {"species[0].feed_fraction=0.0", "species[1].feed_fraction=1.0"});
+  load = feed_column_load(s);
+  EXPECT_TRUE(std::isinf(load.residence_s[0]) && std::isinf(load.in_column_total));
+  EXPECT_EQ(load.in_column[0], 0.0);
+  EXPECT_FALSE(std::isnan(load.in_column_total));
+  // Whole spheres wider than the inlet: no room, flagged.
+  s = still_column(0.004, {"feed.placement=\"whole_sphere\"", "feed.velocity=[0.0, 0.0, -1.0]"});
+  EXPECT_TRUE(feed_column_load(s).no_room);
+  EXPECT_FALSE(feed_column_load(still_column(0.004)).no_room);
 }
 
 // In a crowded stream the events keep coming short, and what they place must still keep the mix:
