@@ -10,7 +10,17 @@ add_test(NAME tools_plot_final_state
 set_tests_properties(tools_plot_final_state PROPERTIES LABELS "tools" TIMEOUT 300
                      ENVIRONMENT "MPLBACKEND=Agg")
 
+add_test(NAME tools_paper_size_tables
+         COMMAND ${SEGDEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_size_tables.py
+                 ${PROJECT_SOURCE_DIR}/tools/paper_size_tables.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/paper_size_tables)
+set_tests_properties(tools_paper_size_tables PROPERTIES LABELS "tools" TIMEOUT 60)
+
 find_program(SEGDEM_BASH bash REQUIRED)
+add_test(NAME tools_paper_study_cli
+         COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_study_cli.sh
+                 ${PROJECT_SOURCE_DIR}/tools/paper_study ${CMAKE_CURRENT_BINARY_DIR}/paper_study_cli)
+set_tests_properties(tools_paper_study_cli PROPERTIES LABELS "tools" TIMEOUT 60)
 add_test(NAME tools_setup_idempotent
          COMMAND ${SEGDEM_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_setup_idempotent.sh
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/setup_idempotent)
